@@ -1,0 +1,482 @@
+//! Exact symbolic expressions in a canonical form.
+//!
+//! Every entry of M, V, g of a serial arm with constant geometry is a polynomial in the
+//! parameters, the prismatic joint positions and the joint velocities, times sines and
+//! cosines of integer combinations of angles. Products of trigonometric factors are turned
+//! into sums, so an expression is a unique sum of terms
+//!
+//! ```text
+//! coefficient * monomial(params, q, qd, sign(qd)) * { 1 | cos(k . phi) | sin(k . phi) }
+//! ```
+//!
+//! with a rational coefficient, `k` an integer vector over the angle variables `phi` (the
+//! revolute joint angles and any constant angle of the model that is not a multiple of
+//! pi/2), normalised so that its first non-zero entry is positive. Equality of two
+//! expressions is then structural equality: no sampling, no floating point.
+
+mod eval;
+mod print;
+
+pub use eval::{EvalContext, TrigCache};
+pub use print::{Notation, Printer};
+
+use crate::rational::Rat;
+use std::collections::BTreeMap;
+use std::collections::btree_map::Entry;
+
+/// A polynomial variable.
+///
+/// The order of the variants is the order factors are printed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Var {
+    /// A model parameter or a derived constant (an atom such as `1/m1`), by symbol id.
+    Param(u16),
+    /// Position of prismatic joint `i` (0-based).
+    Q(u16),
+    /// Velocity of joint `i` (0-based).
+    Qd(u16),
+    /// `sign(qd_i)`, with sign(0) = 0 (Coulomb friction).
+    Sgn(u16),
+}
+
+/// An angle variable of the trigonometric basis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Angle {
+    /// Angle of revolute joint `i` (0-based).
+    Joint(u16),
+    /// A constant angle of the model (by constant-angle id), e.g. a twist of 0.3 rad.
+    Const(u16),
+}
+
+/// Integer combination of angles, sorted by angle, no zero entries.
+pub type Freq = Vec<(Angle, i32)>;
+
+/// A monomial: sorted variables with positive exponents.
+pub type Mono = Vec<(Var, u32)>;
+
+/// The non-coefficient part of a term: `mono * trig(k . phi)`.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Key {
+    /// The angle combination; empty for a term without trigonometric factor.
+    pub k: Freq,
+    /// `sin` when true, `cos` otherwise (always false when `k` is empty).
+    pub sin: bool,
+    /// The polynomial factor.
+    pub mono: Mono,
+}
+
+/// A canonical sum of terms. See the module documentation.
+#[derive(Clone, Default, PartialEq, Eq, Hash)]
+pub struct Expr {
+    terms: BTreeMap<Key, Rat>,
+}
+
+impl std::fmt::Debug for Expr {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&Printer::anonymous(Notation::Code).expr(self))
+    }
+}
+
+/// Negates `k` when its first entry is negative; returns whether it did.
+fn normalise(k: &mut Freq) -> bool {
+    match k.first() {
+        Some(&(_, c)) if c < 0 => {
+            for e in k.iter_mut() {
+                e.1 = -e.1;
+            }
+            true
+        }
+        _ => false,
+    }
+}
+
+/// `a + b` for angle combinations.
+pub fn combine_freq(a: &Freq, b: &Freq) -> Freq {
+    combine(a, b, 1)
+}
+
+/// `a + s * b` for sorted angle combinations.
+fn combine(a: &Freq, b: &Freq, s: i32) -> Freq {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
+            out.push(a[i]);
+            i += 1;
+        } else if i == a.len() || b[j].0 < a[i].0 {
+            out.push((b[j].0, s * b[j].1));
+            j += 1;
+        } else {
+            let c = a[i].1 + s * b[j].1;
+            if c != 0 {
+                out.push((a[i].0, c));
+            }
+            i += 1;
+            j += 1;
+        }
+    }
+    out
+}
+
+fn mono_mul(a: &Mono, b: &Mono) -> Mono {
+    if a.is_empty() {
+        return b.clone();
+    }
+    if b.is_empty() {
+        return a.clone();
+    }
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
+            out.push(a[i]);
+            i += 1;
+        } else if i == a.len() || b[j].0 < a[i].0 {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            out.push((a[i].0, a[i].1 + b[j].1));
+            i += 1;
+            j += 1;
+        }
+    }
+    out
+}
+
+impl Expr {
+    /// The zero expression.
+    pub fn zero() -> Expr {
+        Expr::default()
+    }
+
+    /// A rational constant.
+    pub fn constant(c: Rat) -> Expr {
+        let mut e = Expr::zero();
+        e.add_term(Key { k: vec![], sin: false, mono: vec![] }, c);
+        e
+    }
+
+    /// The integer constant `n`.
+    pub fn int(n: i64) -> Expr {
+        Expr::constant(Rat::int(n))
+    }
+
+    /// A single variable.
+    pub fn var(v: Var) -> Expr {
+        let mut e = Expr::zero();
+        e.add_term(Key { k: vec![], sin: false, mono: vec![(v, 1)] }, Rat::ONE);
+        e
+    }
+
+    /// `cos(k . phi + quarter_turns * pi/2)`.
+    pub fn cos(k: Freq, quarter_turns: i32) -> Expr {
+        Expr::trig(k, quarter_turns, false)
+    }
+
+    /// `sin(k . phi + quarter_turns * pi/2)`.
+    pub fn sin(k: Freq, quarter_turns: i32) -> Expr {
+        Expr::trig(k, quarter_turns, true)
+    }
+
+    fn trig(mut k: Freq, quarter_turns: i32, sin: bool) -> Expr {
+        k.sort();
+        k.retain(|e| e.1 != 0);
+        // cos(x + n pi/2) and sin(x + n pi/2) in terms of cos x, sin x.
+        let n = quarter_turns.rem_euclid(4);
+        let (is_sin, sign) = match (sin, n) {
+            (false, 0) => (false, 1),
+            (false, 1) => (true, -1),
+            (false, 2) => (false, -1),
+            (false, _) => (true, 1),
+            (true, 0) => (true, 1),
+            (true, 1) => (false, 1),
+            (true, 2) => (true, -1),
+            (true, _) => (false, -1),
+        };
+        let mut e = Expr::zero();
+        e.add_trig(k, is_sin, Vec::new(), &Rat::int(sign));
+        e
+    }
+
+    /// Adds `c * trig(k) * mono`, normalising the angle combination.
+    fn add_trig(&mut self, mut k: Freq, sin: bool, mono: Mono, c: &Rat) {
+        let flipped = normalise(&mut k);
+        if k.is_empty() {
+            if !sin {
+                self.add_term(Key { k, sin: false, mono }, c.clone());
+            }
+            return;
+        }
+        let c = if sin && flipped { -c } else { c.clone() };
+        self.add_term(Key { k, sin, mono }, c);
+    }
+
+    fn add_term(&mut self, key: Key, c: Rat) {
+        if c.is_zero() {
+            return;
+        }
+        match self.terms.entry(key) {
+            Entry::Vacant(v) => {
+                v.insert(c);
+            }
+            Entry::Occupied(mut o) => {
+                let s = o.get() + &c;
+                if s.is_zero() {
+                    o.remove();
+                } else {
+                    *o.get_mut() = s;
+                }
+            }
+        }
+    }
+
+    /// The terms, in canonical order.
+    pub fn terms(&self) -> impl Iterator<Item = (&Key, &Rat)> {
+        self.terms.iter()
+    }
+
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// Whether this is exactly zero.
+    pub fn is_zero(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// The value if this is a constant.
+    pub fn as_constant(&self) -> Option<Rat> {
+        match self.terms.len() {
+            0 => Some(Rat::ZERO),
+            1 => {
+                let (k, c) = self.terms.iter().next()?;
+                (k.k.is_empty() && k.mono.is_empty()).then(|| c.clone())
+            }
+            _ => None,
+        }
+    }
+
+    /// `c * self`.
+    pub fn scale(&self, c: &Rat) -> Expr {
+        if c.is_zero() {
+            return Expr::zero();
+        }
+        Expr {
+            terms: self.terms.iter().map(|(k, v)| (k.clone(), v * c)).collect(),
+        }
+    }
+
+    /// `self + c * other`, in place.
+    pub fn add_scaled(&mut self, other: &Expr, c: &Rat) {
+        for (k, v) in &other.terms {
+            self.add_term(k.clone(), v * c);
+        }
+    }
+
+    /// `self * other`, with products of sines and cosines turned into sums.
+    pub fn mul(&self, other: &Expr) -> Expr {
+        let mut out = Expr::zero();
+        let half = Rat::new(1, 2).expect("nonzero denominator");
+        for (ka, ca) in &self.terms {
+            for (kb, cb) in &other.terms {
+                let c = ca * cb;
+                let mono = mono_mul(&ka.mono, &kb.mono);
+                if ka.k.is_empty() || kb.k.is_empty() {
+                    let (k, sin) = if ka.k.is_empty() { (kb.k.clone(), kb.sin) } else { (ka.k.clone(), ka.sin) };
+                    out.add_term(Key { k, sin, mono }, c);
+                    continue;
+                }
+                let c = &c * &half;
+                let diff = combine(&ka.k, &kb.k, -1);
+                let sum = combine(&ka.k, &kb.k, 1);
+                match (ka.sin, kb.sin) {
+                    // cos a cos b = (cos(a-b) + cos(a+b)) / 2
+                    (false, false) => {
+                        out.add_trig(diff, false, mono.clone(), &c);
+                        out.add_trig(sum, false, mono, &c);
+                    }
+                    // sin a sin b = (cos(a-b) - cos(a+b)) / 2
+                    (true, true) => {
+                        out.add_trig(diff, false, mono.clone(), &c);
+                        out.add_trig(sum, false, mono, &-&c);
+                    }
+                    // sin a cos b = (sin(a+b) + sin(a-b)) / 2
+                    (true, false) => {
+                        out.add_trig(sum, true, mono.clone(), &c);
+                        out.add_trig(diff, true, mono, &c);
+                    }
+                    // cos a sin b = (sin(a+b) - sin(a-b)) / 2
+                    (false, true) => {
+                        out.add_trig(sum, true, mono.clone(), &c);
+                        out.add_trig(diff, true, mono, &-&c);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `self ^ n`.
+    pub fn pow(&self, n: u32) -> Expr {
+        let mut acc = Expr::int(1);
+        for _ in 0..n {
+            acc = acc.mul(self);
+        }
+        acc
+    }
+
+    /// Partial derivative with respect to a polynomial variable.
+    pub fn diff_var(&self, v: Var) -> Expr {
+        let mut out = Expr::zero();
+        for (k, c) in &self.terms {
+            if let Some(pos) = k.mono.iter().position(|e| e.0 == v) {
+                let e = k.mono[pos].1;
+                let mut mono = k.mono.clone();
+                if e == 1 {
+                    mono.remove(pos);
+                } else {
+                    mono[pos].1 = e - 1;
+                }
+                out.add_term(Key { k: k.k.clone(), sin: k.sin, mono }, c * &Rat::int(e as i64));
+            }
+        }
+        out
+    }
+
+    /// Partial derivative with respect to an angle variable.
+    pub fn diff_angle(&self, a: Angle) -> Expr {
+        let mut out = Expr::zero();
+        for (k, c) in &self.terms {
+            if let Some(&(_, ki)) = k.k.iter().find(|e| e.0 == a) {
+                // d cos(u)/da = -k sin(u); d sin(u)/da = k cos(u)
+                let f = if k.sin { Rat::int(ki as i64) } else { Rat::int(-(ki as i64)) };
+                out.add_term(Key { k: k.k.clone(), sin: !k.sin, mono: k.mono.clone() }, c * &f);
+            }
+        }
+        out
+    }
+
+    /// Replaces variables by expressions (`None`: keep the variable).
+    pub fn substitute(&self, f: &dyn Fn(Var) -> Option<Expr>) -> Expr {
+        let mut out = Expr::zero();
+        for (k, c) in &self.terms {
+            let mut term = Expr::zero();
+            term.add_term(Key { k: k.k.clone(), sin: k.sin, mono: vec![] }, c.clone());
+            let mut kept = Mono::new();
+            for &(v, e) in &k.mono {
+                match f(v) {
+                    Some(x) => term = term.mul(&x.pow(e)),
+                    None => kept.push((v, e)),
+                }
+            }
+            if !kept.is_empty() {
+                let mut m = Expr::zero();
+                m.add_term(Key { k: vec![], sin: false, mono: kept }, Rat::ONE);
+                term = term.mul(&m);
+            }
+            out.add_scaled(&term, &Rat::ONE);
+        }
+        out
+    }
+
+    /// Whether any term contains the variable.
+    pub fn contains_var(&self, v: Var) -> bool {
+        self.terms.keys().any(|k| k.mono.iter().any(|e| e.0 == v))
+    }
+
+    /// Whether any term depends on the angle.
+    pub fn contains_angle(&self, a: Angle) -> bool {
+        self.terms.keys().any(|k| k.k.iter().any(|e| e.0 == a))
+    }
+
+    /// All distinct angle combinations used (each needs one sin_cos in generated code).
+    pub fn freqs(&self) -> impl Iterator<Item = &Freq> {
+        self.terms.keys().filter(|k| !k.k.is_empty()).map(|k| &k.k)
+    }
+}
+
+impl std::ops::Add<&Expr> for &Expr {
+    type Output = Expr;
+    fn add(self, o: &Expr) -> Expr {
+        let mut e = self.clone();
+        e.add_scaled(o, &Rat::ONE);
+        e
+    }
+}
+
+impl std::ops::Sub<&Expr> for &Expr {
+    type Output = Expr;
+    fn sub(self, o: &Expr) -> Expr {
+        let mut e = self.clone();
+        e.add_scaled(o, &Rat::int(-1));
+        e
+    }
+}
+
+impl std::ops::Mul<&Expr> for &Expr {
+    type Output = Expr;
+    fn mul(self, o: &Expr) -> Expr {
+        Expr::mul(self, o)
+    }
+}
+
+impl std::ops::Neg for &Expr {
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        self.scale(&Rat::int(-1))
+    }
+}
+
+impl std::ops::AddAssign<&Expr> for Expr {
+    fn add_assign(&mut self, o: &Expr) {
+        self.add_scaled(o, &Rat::ONE);
+    }
+}
+
+impl std::ops::SubAssign<&Expr> for Expr {
+    fn sub_assign(&mut self, o: &Expr) {
+        self.add_scaled(o, &Rat::int(-1));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(i: u16) -> Angle {
+        Angle::Joint(i)
+    }
+
+    #[test]
+    fn pythagoras_is_structural() {
+        let c = Expr::cos(vec![(q(0), 1)], 0);
+        let s = Expr::sin(vec![(q(0), 1)], 0);
+        assert_eq!(&c.mul(&c) + &s.mul(&s), Expr::int(1));
+    }
+
+    #[test]
+    fn angle_addition() {
+        // cos(a) cos(b) - sin(a) sin(b) = cos(a + b)
+        let (ca, sa) = (Expr::cos(vec![(q(0), 1)], 0), Expr::sin(vec![(q(0), 1)], 0));
+        let (cb, sb) = (Expr::cos(vec![(q(1), 1)], 0), Expr::sin(vec![(q(1), 1)], 0));
+        assert_eq!(&ca.mul(&cb) - &sa.mul(&sb), Expr::cos(vec![(q(0), 1), (q(1), 1)], 0));
+        // sin is odd, cos is even
+        assert_eq!(Expr::sin(vec![(q(0), -1)], 0), -&sa);
+        assert_eq!(Expr::cos(vec![(q(0), -1)], 0), ca);
+        // quarter turns
+        assert_eq!(Expr::cos(vec![(q(0), 1)], 1), -&sa);
+        assert_eq!(Expr::sin(vec![], 1), Expr::int(1));
+        assert_eq!(Expr::cos(vec![], 1), Expr::zero());
+    }
+
+    #[test]
+    fn derivatives() {
+        let x = Expr::var(Var::Qd(0));
+        let c = Expr::cos(vec![(q(0), 2)], 0);
+        let e = x.pow(3).mul(&c);
+        assert_eq!(e.diff_var(Var::Qd(0)), x.pow(2).mul(&c).scale(&Rat::int(3)));
+        assert_eq!(e.diff_angle(q(0)), x.pow(3).mul(&Expr::sin(vec![(q(0), 2)], 0)).scale(&Rat::int(-2)));
+        assert!(e.diff_angle(q(1)).is_zero());
+    }
+}

@@ -1,0 +1,559 @@
+//! The symbols of one derivation, and the lowering of model-file expressions into
+//! canonical [`Expr`]s.
+//!
+//! Parameters become polynomial variables (or exact rationals when their values are folded
+//! in). What the canonical form cannot hold exactly as a polynomial (`1/m1`, `sqrt(2)`, a
+//! `pi` outside an angle) becomes a *derived constant*: an opaque symbol with its defining
+//! expression, computed from the parameters before use. A constant angle that is not a
+//! multiple of pi/2 (a twist of 0.3 rad) joins the trigonometric basis as an angle of its
+//! own, so that sin^2 + cos^2 = 1 still holds structurally.
+
+use crate::expr::{Angle, Expr, Freq, Var};
+use crate::model::{Func, JointKind, Model, PExpr};
+use crate::rational::Rat;
+use std::collections::HashMap;
+
+/// What a polynomial symbol stands for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SymbolKind {
+    /// A parameter of the model file, with its default value and doc text.
+    Parameter {
+        /// Default value.
+        default: f64,
+        /// Doc text from the model file.
+        doc: Option<String>,
+    },
+    /// A constant computed from the parameters by this expression.
+    Derived(PExpr),
+}
+
+/// A polynomial symbol (`Var::Param`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Symbol {
+    /// Name as printed.
+    pub name: String,
+    /// Parameter or derived constant.
+    pub kind: SymbolKind,
+}
+
+/// A constant angle (`Angle::Const`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstAngle {
+    /// Name as printed.
+    pub name: String,
+    /// Its value as an expression of the parameters.
+    pub def: PExpr,
+}
+
+/// A joint as the equations see it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSymbol {
+    /// Name from the model file (`q1` by default).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+}
+
+/// Whether parameters stay symbols or are folded into exact rationals.
+#[derive(Clone, Debug, Default)]
+pub enum ParamMode {
+    /// Parameters stay symbols: equations for any parameter values.
+    #[default]
+    Symbolic,
+    /// Parameters are replaced by these values (missing ones by their defaults).
+    Folded(HashMap<String, f64>),
+}
+
+/// An error while lowering an expression.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct LowerError(pub String);
+
+/// The symbol table of one derivation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Symbols {
+    symbols: Vec<Symbol>,
+    angles: Vec<ConstAngle>,
+    /// The joints, base to tip.
+    pub joints: Vec<JointSymbol>,
+    /// Parameter values when folded (by name); empty when symbolic.
+    pub folded: Vec<(String, f64)>,
+}
+
+/// Exact rational of an `f64` given by a user: its shortest round-trip decimal.
+pub fn rat_of_f64(v: f64) -> Option<Rat> {
+    if !v.is_finite() {
+        return None;
+    }
+    Rat::parse_decimal(&format!("{v}"))
+}
+
+/// A number without parameters, exactly, if it is rational.
+fn pure_number(e: &PExpr) -> Option<Rat> {
+    Some(match e {
+        PExpr::Num(s) => Rat::parse_decimal(s)?,
+        PExpr::Neg(a) => -pure_number(a)?,
+        PExpr::Add(a, b) => &pure_number(a)? + &pure_number(b)?,
+        PExpr::Sub(a, b) => &pure_number(a)? - &pure_number(b)?,
+        PExpr::Mul(a, b) => &pure_number(a)? * &pure_number(b)?,
+        PExpr::Div(a, b) => &pure_number(a)? * &pure_number(b)?.recip()?,
+        PExpr::Pow(a, b) => {
+            let n = pure_number(b)?.to_i64()?;
+            pure_number(a)?.pow(i32::try_from(n).ok().filter(|n| n.abs() <= 64)?)?
+        }
+        _ => return None,
+    })
+}
+
+/// `r` such that `e = r * pi`, for expressions built from pi and numbers only.
+fn pi_multiple(e: &PExpr) -> Option<Rat> {
+    match e {
+        PExpr::Pi => Some(Rat::ONE),
+        PExpr::Neg(a) => Some(-pi_multiple(a)?),
+        PExpr::Add(a, b) => Some(&pi_multiple(a)? + &pi_multiple(b)?),
+        PExpr::Sub(a, b) => Some(&pi_multiple(a)? - &pi_multiple(b)?),
+        PExpr::Mul(a, b) => match (pi_multiple(a), pi_multiple(b)) {
+            (Some(m), None) => Some(&m * &pure_number(b)?),
+            (None, Some(m)) => Some(&m * &pure_number(a)?),
+            _ => None,
+        },
+        PExpr::Div(a, b) => Some(&pi_multiple(a)? * &pure_number(b)?.recip()?),
+        _ => match pure_number(e) {
+            Some(z) if z.is_zero() => Some(Rat::ZERO),
+            _ => None,
+        },
+    }
+}
+
+/// Splits a sum into signed terms.
+fn flatten_sum<'a>(e: &'a PExpr, sign: i32, out: &mut Vec<(i32, &'a PExpr)>) {
+    match e {
+        PExpr::Add(a, b) => {
+            flatten_sum(a, sign, out);
+            flatten_sum(b, sign, out);
+        }
+        PExpr::Sub(a, b) => {
+            flatten_sum(a, sign, out);
+            flatten_sum(b, -sign, out);
+        }
+        PExpr::Neg(a) => flatten_sum(a, -sign, out),
+        _ => out.push((sign, e)),
+    }
+}
+
+impl Symbols {
+    /// Symbol `id`.
+    pub fn symbol(&self, id: u16) -> &Symbol {
+        &self.symbols[id as usize]
+    }
+
+    /// All symbols, by id.
+    pub fn symbols(&self) -> &[Symbol] {
+        &self.symbols
+    }
+
+    /// Constant angle `id`.
+    pub fn const_angle(&self, id: u16) -> &ConstAngle {
+        &self.angles[id as usize]
+    }
+
+    /// All constant angles, by id.
+    pub fn const_angles(&self) -> &[ConstAngle] {
+        &self.angles
+    }
+
+    /// Id of a symbol by name.
+    pub fn find(&self, name: &str) -> Option<u16> {
+        self.symbols.iter().position(|s| s.name == name).map(|i| i as u16)
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joint variable of joint `i` as an angle (revolute) or a polynomial variable.
+    pub fn joint_var(&self, i: usize) -> JointVar {
+        match self.joints[i].kind {
+            JointKind::Revolute => JointVar::Angle(Angle::Joint(i as u16)),
+            JointKind::Prismatic => JointVar::Var(Var::Q(i as u16)),
+        }
+    }
+
+    /// Partial derivative with respect to joint position `i`.
+    pub fn diff_q(&self, e: &Expr, i: usize) -> Expr {
+        match self.joint_var(i) {
+            JointVar::Angle(a) => e.diff_angle(a),
+            JointVar::Var(v) => e.diff_var(v),
+        }
+    }
+
+    /// Time derivative along the motion: sum_i (d e / d q_i) qd_i (no qd dependence).
+    pub fn time_derivative(&self, e: &Expr) -> Expr {
+        let mut out = Expr::zero();
+        for i in 0..self.dof() {
+            let d = self.diff_q(e, i);
+            if !d.is_zero() {
+                out += &d.mul(&Expr::var(Var::Qd(i as u16)));
+            }
+        }
+        out
+    }
+
+    /// Values of every symbol and constant angle for evaluation, from parameter values
+    /// (by name; missing ones take their defaults).
+    pub fn values(&self, overrides: &HashMap<String, f64>) -> Result<(Vec<f64>, Vec<f64>), LowerError> {
+        let mut params: HashMap<&str, f64> = HashMap::new();
+        for (n, v) in &self.folded {
+            params.insert(n, *v);
+        }
+        for s in &self.symbols {
+            if let SymbolKind::Parameter { default, .. } = &s.kind {
+                params.insert(&s.name, *default);
+            }
+        }
+        for (n, v) in overrides {
+            params.insert(n, *v);
+        }
+        let lookup = |n: &str| params.get(n).copied();
+        let ev = |e: &PExpr, what: &str| {
+            let v = e.eval(&lookup).map_err(|m| LowerError(format!("{what}: {m}")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(LowerError(format!("{what} = {e} is not a finite number ({v})")))
+            }
+        };
+        let mut syms = Vec::with_capacity(self.symbols.len());
+        for s in &self.symbols {
+            syms.push(match &s.kind {
+                SymbolKind::Parameter { .. } => params[s.name.as_str()],
+                SymbolKind::Derived(e) => ev(e, &s.name)?,
+            });
+        }
+        let mut angles = Vec::with_capacity(self.angles.len());
+        for a in &self.angles {
+            angles.push(ev(&a.def, &a.name)?);
+        }
+        Ok((syms, angles))
+    }
+}
+
+/// A joint variable: an angle of the trigonometric basis or a polynomial variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointVar {
+    /// Revolute joint angle.
+    Angle(Angle),
+    /// Prismatic joint position.
+    Var(Var),
+}
+
+/// Lowers model expressions into canonical ones, filling a symbol table.
+pub struct Lowering {
+    /// The table being filled.
+    pub symbols: Symbols,
+    folded: Option<HashMap<String, Rat>>,
+    by_text: HashMap<String, u16>,
+    angle_by_text: HashMap<String, u16>,
+}
+
+impl Lowering {
+    /// A lowering for `model` (its parameters become symbols 0.., in file order, unless
+    /// folded).
+    pub fn new(model: &Model, mode: &ParamMode) -> Result<Lowering, LowerError> {
+        let mut symbols = Symbols::default();
+        let mut by_text = HashMap::new();
+        let folded = match mode {
+            ParamMode::Symbolic => {
+                for p in &model.parameters {
+                    by_text.insert(p.name.clone(), symbols.symbols.len() as u16);
+                    symbols.symbols.push(Symbol {
+                        name: p.name.clone(),
+                        kind: SymbolKind::Parameter { default: p.value, doc: p.doc.clone() },
+                    });
+                }
+                None
+            }
+            ParamMode::Folded(values) => {
+                let mut exact = HashMap::new();
+                for p in &model.parameters {
+                    let v = values.get(&p.name).copied().unwrap_or(p.value);
+                    let r = match values.get(&p.name) {
+                        Some(v) => rat_of_f64(*v),
+                        None => Rat::parse_decimal(&p.value_text).or_else(|| rat_of_f64(p.value)),
+                    }
+                    .ok_or_else(|| LowerError(format!("parameter `{}` = {v} is not a finite number", p.name)))?;
+                    exact.insert(p.name.clone(), r);
+                    symbols.folded.push((p.name.clone(), v));
+                }
+                for name in values.keys() {
+                    if model.parameter(name).is_none() {
+                        let known: Vec<_> = model.parameters.iter().map(|p| p.name.as_str()).collect();
+                        return Err(LowerError(format!(
+                            "unknown parameter `{name}`; the model has: {}",
+                            known.join(", ")
+                        )));
+                    }
+                }
+                Some(exact)
+            }
+        };
+        symbols.joints = model
+            .joints
+            .iter()
+            .map(|j| JointSymbol { name: j.name.clone(), kind: j.kind })
+            .collect();
+        Ok(Lowering { symbols, folded, by_text, angle_by_text: HashMap::new() })
+    }
+
+    fn atom(&mut self, e: &PExpr) -> Expr {
+        let text = e.to_string();
+        let id = match self.by_text.get(&text) {
+            Some(&id) => id,
+            None => {
+                let id = self.symbols.symbols.len() as u16;
+                self.symbols.symbols.push(Symbol { name: format!("({text})"), kind: SymbolKind::Derived(e.clone()) });
+                self.by_text.insert(text, id);
+                id
+            }
+        };
+        Expr::var(Var::Param(id))
+    }
+
+    /// Lowers a scalar expression of the parameters.
+    pub fn scalar(&mut self, e: &PExpr) -> Result<Expr, LowerError> {
+        Ok(match e {
+            PExpr::Num(s) => Expr::constant(
+                Rat::parse_decimal(s).ok_or_else(|| LowerError(format!("`{s}` is not a decimal number")))?,
+            ),
+            PExpr::Pi => self.atom(e),
+            PExpr::Param(name) => match &self.folded {
+                Some(values) => Expr::constant(
+                    values.get(name).cloned().ok_or_else(|| LowerError(format!("unknown parameter `{name}`")))?,
+                ),
+                None => match self.by_text.get(name) {
+                    Some(&id) => Expr::var(Var::Param(id)),
+                    None => return Err(LowerError(format!("unknown parameter `{name}`"))),
+                },
+            },
+            PExpr::Neg(a) => -&self.scalar(a)?,
+            PExpr::Add(a, b) => &self.scalar(a)? + &self.scalar(b)?,
+            PExpr::Sub(a, b) => &self.scalar(a)? - &self.scalar(b)?,
+            PExpr::Mul(a, b) => self.scalar(a)?.mul(&self.scalar(b)?),
+            PExpr::Div(a, b) => {
+                let den = self.scalar(b)?;
+                match den.as_constant() {
+                    Some(c) if c.is_zero() => return Err(LowerError(format!("division by zero in `{e}`"))),
+                    Some(c) => self.scalar(a)?.scale(&c.recip().expect("nonzero")),
+                    None => {
+                        let num = self.scalar(a)?;
+                        num.mul(&self.atom(&PExpr::Div(Box::new(PExpr::Num("1".into())), b.clone())))
+                    }
+                }
+            }
+            PExpr::Pow(a, b) => {
+                let exp = self.scalar(b)?.as_constant().and_then(|c| c.to_i64());
+                match exp {
+                    Some(n) if (0..=64).contains(&n) => self.scalar(a)?.pow(n as u32),
+                    Some(n) if (-64..0).contains(&n) => {
+                        let base = self.scalar(&PExpr::Div(Box::new(PExpr::Num("1".into())), a.clone()))?;
+                        base.pow(n.unsigned_abs() as u32)
+                    }
+                    _ => self.atom(e),
+                }
+            }
+            PExpr::Call(f, x) => {
+                let arg = self.scalar(x)?;
+                match (f, arg.as_constant()) {
+                    (Func::Sqrt, Some(c)) if c.is_negative() => {
+                        return Err(LowerError(format!("square root of a negative number in `{e}`")));
+                    }
+                    (Func::Sqrt, Some(c)) if c.is_zero() || c.is_one() => Expr::constant(c),
+                    (Func::Sin | Func::Cos | Func::Tan, _) => {
+                        let (k, quarter) = self.angle(x, &e.to_string())?;
+                        if k.is_empty() {
+                            let (s, co) = (Expr::sin(vec![], quarter), Expr::cos(vec![], quarter));
+                            match f {
+                                Func::Sin => s,
+                                Func::Cos => co,
+                                _ => match co.as_constant() {
+                                    Some(c) if c.is_zero() => {
+                                        return Err(LowerError(format!("tan of an odd multiple of pi/2 in `{e}`")));
+                                    }
+                                    _ => s,
+                                },
+                            }
+                        } else {
+                            match f {
+                                Func::Sin => Expr::sin(k, quarter),
+                                Func::Cos => Expr::cos(k, quarter),
+                                _ => self.atom(e),
+                            }
+                        }
+                    }
+                    _ => self.atom(e),
+                }
+            }
+        })
+    }
+
+    /// Lowers an angle: returns the angle combination (empty, or one constant angle) and
+    /// the multiple of pi/2 that is folded exactly into the phase.
+    pub fn angle(&mut self, e: &PExpr, name: &str) -> Result<(Freq, i32), LowerError> {
+        let mut parts = Vec::new();
+        flatten_sum(e, 1, &mut parts);
+        let mut turns = Rat::ZERO;
+        let mut rest: Vec<(i32, &PExpr)> = Vec::new();
+        for (s, t) in parts {
+            match pi_multiple(t) {
+                Some(m) => turns = &turns + &m.scale_sign(s),
+                None => rest.push((s, t)),
+            }
+        }
+        // Multiples of pi/2 are exact; any other multiple of pi stays inside the atom.
+        let quarters = &turns * &Rat::int(2);
+        let (quarter, rest_expr) = match quarters.to_i64() {
+            Some(n) => (n.rem_euclid(4) as i32, rebuild(&rest)),
+            None => (0, Some(e.clone())),
+        };
+        let Some(rest_expr) = rest_expr else {
+            return Ok((vec![], quarter));
+        };
+        if let Some(c) = self.scalar(&rest_expr)?.as_constant() {
+            if c.is_zero() {
+                return Ok((vec![], quarter));
+            }
+        }
+        let text = rest_expr.to_string();
+        let id = match self.angle_by_text.get(&text) {
+            Some(&id) => id,
+            None => {
+                let id = self.symbols.angles.len() as u16;
+                let display = match &rest_expr {
+                    PExpr::Param(p) => p.clone(),
+                    _ => name.to_string(),
+                };
+                self.symbols.angles.push(ConstAngle { name: display, def: rest_expr.clone() });
+                self.angle_by_text.insert(text, id);
+                id
+            }
+        };
+        Ok((vec![(Angle::Const(id), 1)], quarter))
+    }
+}
+
+/// Rebuilds a sum from signed terms (`None` when empty).
+fn rebuild(terms: &[(i32, &PExpr)]) -> Option<PExpr> {
+    let mut acc: Option<PExpr> = None;
+    for &(s, t) in terms {
+        let t = t.clone();
+        acc = Some(match (acc, s) {
+            (None, 1) => t,
+            (None, _) => PExpr::Neg(Box::new(t)),
+            (Some(a), 1) => PExpr::Add(Box::new(a), Box::new(t)),
+            (Some(a), _) => PExpr::Sub(Box::new(a), Box::new(t)),
+        });
+    }
+    acc
+}
+
+trait ScaleSign {
+    fn scale_sign(&self, s: i32) -> Rat;
+}
+
+impl ScaleSign for Rat {
+    fn scale_sign(&self, s: i32) -> Rat {
+        if s < 0 { -self } else { self.clone() }
+    }
+}
+
+/// The lowered model: per-joint quantities as canonical expressions.
+#[derive(Clone, Debug)]
+pub struct LoweredJoint {
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// cos and sin of theta (the joint angle plus offset for a revolute joint).
+    pub cos_theta: Expr,
+    /// sin(theta).
+    pub sin_theta: Expr,
+    /// cos(alpha).
+    pub cos_alpha: Expr,
+    /// sin(alpha).
+    pub sin_alpha: Expr,
+    /// DH a.
+    pub a: Expr,
+    /// DH d (the joint position plus offset for a prismatic joint).
+    pub d: Expr,
+    /// Link mass.
+    pub mass: Expr,
+    /// Centre of mass in the link frame.
+    pub com: [Expr; 3],
+    /// Inertia tensor about the COM, link-frame axes.
+    pub inertia: [[Expr; 3]; 3],
+    /// Viscous friction coefficient.
+    pub viscous: Expr,
+    /// Coulomb friction coefficient.
+    pub coulomb: Expr,
+}
+
+/// Lowers every joint and the gravity vector of a model.
+pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<(Symbols, Vec<LoweredJoint>, [Expr; 3]), LowerError> {
+    let mut low = Lowering::new(model, mode)?;
+    let mut joints = Vec::with_capacity(model.joints.len());
+    for (i, j) in model.joints.iter().enumerate() {
+        let n = i + 1;
+        let ctx = |what: &str, e: LowerError| LowerError(format!("joint {n} ({}): {what}: {}", j.name, e.0));
+        let sc = |e: &PExpr, what: &str, low: &mut Lowering| low.scalar(e).map_err(|err| ctx(what, err));
+        let (ka, qa) = low.angle(&j.alpha, &format!("alpha{n}")).map_err(|e| ctx("alpha", e))?;
+        let (cos_alpha, sin_alpha) = (Expr::cos(ka.clone(), qa), Expr::sin(ka, qa));
+        let (kt, qt) = low.angle(&j.theta, &format!("theta{n}")).map_err(|e| ctx("theta", e))?;
+        let (cos_theta, sin_theta, d) = match j.kind {
+            JointKind::Revolute => {
+                let k = crate::expr::combine_freq(&kt, &vec![(Angle::Joint(i as u16), 1)]);
+                (Expr::cos(k.clone(), qt), Expr::sin(k, qt), sc(&j.d, "d", &mut low)?)
+            }
+            JointKind::Prismatic => {
+                let d = &Expr::var(Var::Q(i as u16)) + &sc(&j.d, "d", &mut low)?;
+                (Expr::cos(kt.clone(), qt), Expr::sin(kt, qt), d)
+            }
+        };
+        let a = sc(&j.a, "a", &mut low)?;
+        let mass = sc(&j.mass, "mass", &mut low)?;
+        let com = [sc(&j.com[0], "com", &mut low)?, sc(&j.com[1], "com", &mut low)?, sc(&j.com[2], "com", &mut low)?];
+        let mut inertia: [[Expr; 3]; 3] = Default::default();
+        for (r, row) in j.inertia.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                inertia[r][c] = sc(v, "inertia", &mut low)?;
+            }
+        }
+        // The tensor is symmetric by validation; use one triangle so both halves are equal
+        // structurally even when the file wrote them differently.
+        for r in 0..3 {
+            for c in 0..r {
+                inertia[r][c] = inertia[c][r].clone();
+            }
+        }
+        let viscous = sc(&j.viscous, "viscous", &mut low)?;
+        let coulomb = sc(&j.coulomb, "coulomb", &mut low)?;
+        joints.push(LoweredJoint {
+            kind: j.kind,
+            cos_theta,
+            sin_theta,
+            cos_alpha,
+            sin_alpha,
+            a,
+            d,
+            mass,
+            com,
+            inertia,
+            viscous,
+            coulomb,
+        });
+    }
+    let gravity = [
+        low.scalar(&model.gravity[0]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+        low.scalar(&model.gravity[1]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+        low.scalar(&model.gravity[2]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+    ];
+    Ok((low.symbols, joints, gravity))
+}
