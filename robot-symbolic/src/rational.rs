@@ -165,7 +165,11 @@ impl Rat {
 
     /// Absolute value.
     pub fn abs(&self) -> Rat {
-        if self.is_negative() { -self } else { self.clone() }
+        if self.is_negative() {
+            -self
+        } else {
+            self.clone()
+        }
     }
 
     /// Multiplicative inverse; `None` for zero.

@@ -164,7 +164,10 @@ impl Symbols {
 
     /// Id of a symbol by name.
     pub fn find(&self, name: &str) -> Option<u16> {
-        self.symbols.iter().position(|s| s.name == name).map(|i| i as u16)
+        self.symbols
+            .iter()
+            .position(|s| s.name == name)
+            .map(|i| i as u16)
     }
 
     /// Number of joints.
@@ -202,7 +205,10 @@ impl Symbols {
 
     /// Values of every symbol and constant angle for evaluation, from parameter values
     /// (by name; missing ones take their defaults).
-    pub fn values(&self, overrides: &HashMap<String, f64>) -> Result<(Vec<f64>, Vec<f64>), LowerError> {
+    pub fn values(
+        &self,
+        overrides: &HashMap<String, f64>,
+    ) -> Result<(Vec<f64>, Vec<f64>), LowerError> {
         let mut params: HashMap<&str, f64> = HashMap::new();
         for (n, v) in &self.folded {
             params.insert(n, *v);
@@ -217,11 +223,15 @@ impl Symbols {
         }
         let lookup = |n: &str| params.get(n).copied();
         let ev = |e: &PExpr, what: &str| {
-            let v = e.eval(&lookup).map_err(|m| LowerError(format!("{what}: {m}")))?;
+            let v = e
+                .eval(&lookup)
+                .map_err(|m| LowerError(format!("{what}: {m}")))?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(LowerError(format!("{what} = {e} is not a finite number ({v})")))
+                Err(LowerError(format!(
+                    "{what} = {e} is not a finite number ({v})"
+                )))
             }
         };
         let mut syms = Vec::with_capacity(self.symbols.len());
@@ -269,7 +279,10 @@ impl Lowering {
                     by_text.insert(p.name.clone(), symbols.symbols.len() as u16);
                     symbols.symbols.push(Symbol {
                         name: p.name.clone(),
-                        kind: SymbolKind::Parameter { default: p.value, doc: p.doc.clone() },
+                        kind: SymbolKind::Parameter {
+                            default: p.value,
+                            doc: p.doc.clone(),
+                        },
                     });
                 }
                 None
@@ -282,13 +295,19 @@ impl Lowering {
                         Some(v) => rat_of_f64(*v),
                         None => Rat::parse_decimal(&p.value_text).or_else(|| rat_of_f64(p.value)),
                     }
-                    .ok_or_else(|| LowerError(format!("parameter `{}` = {v} is not a finite number", p.name)))?;
+                    .ok_or_else(|| {
+                        LowerError(format!(
+                            "parameter `{}` = {v} is not a finite number",
+                            p.name
+                        ))
+                    })?;
                     exact.insert(p.name.clone(), r);
                     symbols.folded.push((p.name.clone(), v));
                 }
                 for name in values.keys() {
                     if model.parameter(name).is_none() {
-                        let known: Vec<_> = model.parameters.iter().map(|p| p.name.as_str()).collect();
+                        let known: Vec<_> =
+                            model.parameters.iter().map(|p| p.name.as_str()).collect();
                         return Err(LowerError(format!(
                             "unknown parameter `{name}`; the model has: {}",
                             known.join(", ")
@@ -301,9 +320,17 @@ impl Lowering {
         symbols.joints = model
             .joints
             .iter()
-            .map(|j| JointSymbol { name: j.name.clone(), kind: j.kind })
+            .map(|j| JointSymbol {
+                name: j.name.clone(),
+                kind: j.kind,
+            })
             .collect();
-        Ok(Lowering { symbols, folded, by_text, angle_by_text: HashMap::new() })
+        Ok(Lowering {
+            symbols,
+            folded,
+            by_text,
+            angle_by_text: HashMap::new(),
+        })
     }
 
     fn atom(&mut self, e: &PExpr) -> Expr {
@@ -312,7 +339,10 @@ impl Lowering {
             Some(&id) => id,
             None => {
                 let id = self.symbols.symbols.len() as u16;
-                self.symbols.symbols.push(Symbol { name: format!("({text})"), kind: SymbolKind::Derived(e.clone()) });
+                self.symbols.symbols.push(Symbol {
+                    name: format!("({text})"),
+                    kind: SymbolKind::Derived(e.clone()),
+                });
                 self.by_text.insert(text, id);
                 id
             }
@@ -324,12 +354,16 @@ impl Lowering {
     pub fn scalar(&mut self, e: &PExpr) -> Result<Expr, LowerError> {
         Ok(match e {
             PExpr::Num(s) => Expr::constant(
-                Rat::parse_decimal(s).ok_or_else(|| LowerError(format!("`{s}` is not a decimal number")))?,
+                Rat::parse_decimal(s)
+                    .ok_or_else(|| LowerError(format!("`{s}` is not a decimal number")))?,
             ),
             PExpr::Pi => self.atom(e),
             PExpr::Param(name) => match &self.folded {
                 Some(values) => Expr::constant(
-                    values.get(name).cloned().ok_or_else(|| LowerError(format!("unknown parameter `{name}`")))?,
+                    values
+                        .get(name)
+                        .cloned()
+                        .ok_or_else(|| LowerError(format!("unknown parameter `{name}`")))?,
                 ),
                 None => match self.by_text.get(name) {
                     Some(&id) => Expr::var(Var::Param(id)),
@@ -343,11 +377,15 @@ impl Lowering {
             PExpr::Div(a, b) => {
                 let den = self.scalar(b)?;
                 match den.as_constant() {
-                    Some(c) if c.is_zero() => return Err(LowerError(format!("division by zero in `{e}`"))),
+                    Some(c) if c.is_zero() => {
+                        return Err(LowerError(format!("division by zero in `{e}`")));
+                    }
                     Some(c) => self.scalar(a)?.scale(&c.recip().expect("nonzero")),
                     None => {
                         let num = self.scalar(a)?;
-                        num.mul(&self.atom(&PExpr::Div(Box::new(PExpr::Num("1".into())), b.clone())))
+                        num.mul(
+                            &self.atom(&PExpr::Div(Box::new(PExpr::Num("1".into())), b.clone())),
+                        )
                     }
                 }
             }
@@ -356,7 +394,8 @@ impl Lowering {
                 match exp {
                     Some(n) if (0..=64).contains(&n) => self.scalar(a)?.pow(n as u32),
                     Some(n) if (-64..0).contains(&n) => {
-                        let base = self.scalar(&PExpr::Div(Box::new(PExpr::Num("1".into())), a.clone()))?;
+                        let base =
+                            self.scalar(&PExpr::Div(Box::new(PExpr::Num("1".into())), a.clone()))?;
                         base.pow(n.unsigned_abs() as u32)
                     }
                     _ => self.atom(e),
@@ -366,7 +405,9 @@ impl Lowering {
                 let arg = self.scalar(x)?;
                 match (f, arg.as_constant()) {
                     (Func::Sqrt, Some(c)) if c.is_negative() => {
-                        return Err(LowerError(format!("square root of a negative number in `{e}`")));
+                        return Err(LowerError(format!(
+                            "square root of a negative number in `{e}`"
+                        )));
                     }
                     (Func::Sqrt, Some(c)) if c.is_zero() || c.is_one() => Expr::constant(c),
                     (Func::Sin | Func::Cos | Func::Tan, _) => {
@@ -378,7 +419,9 @@ impl Lowering {
                                 Func::Cos => co,
                                 _ => match co.as_constant() {
                                     Some(c) if c.is_zero() => {
-                                        return Err(LowerError(format!("tan of an odd multiple of pi/2 in `{e}`")));
+                                        return Err(LowerError(format!(
+                                            "tan of an odd multiple of pi/2 in `{e}`"
+                                        )));
                                     }
                                     _ => s,
                                 },
@@ -433,7 +476,10 @@ impl Lowering {
                     PExpr::Param(p) => p.clone(),
                     _ => name.to_string(),
                 };
-                self.symbols.angles.push(ConstAngle { name: display, def: rest_expr.clone() });
+                self.symbols.angles.push(ConstAngle {
+                    name: display,
+                    def: rest_expr.clone(),
+                });
                 self.angle_by_text.insert(text, id);
                 id
             }
@@ -497,20 +543,34 @@ pub struct LoweredJoint {
 }
 
 /// Lowers every joint and the gravity vector of a model.
-pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<(Symbols, Vec<LoweredJoint>, [Expr; 3]), LowerError> {
+pub fn lower_model(
+    model: &Model,
+    mode: &ParamMode,
+) -> Result<(Symbols, Vec<LoweredJoint>, [Expr; 3]), LowerError> {
     let mut low = Lowering::new(model, mode)?;
     let mut joints = Vec::with_capacity(model.joints.len());
     for (i, j) in model.joints.iter().enumerate() {
         let n = i + 1;
-        let ctx = |what: &str, e: LowerError| LowerError(format!("joint {n} ({}): {what}: {}", j.name, e.0));
-        let sc = |e: &PExpr, what: &str, low: &mut Lowering| low.scalar(e).map_err(|err| ctx(what, err));
-        let (ka, qa) = low.angle(&j.alpha, &format!("alpha{n}")).map_err(|e| ctx("alpha", e))?;
+        let ctx = |what: &str, e: LowerError| {
+            LowerError(format!("joint {n} ({}): {what}: {}", j.name, e.0))
+        };
+        let sc =
+            |e: &PExpr, what: &str, low: &mut Lowering| low.scalar(e).map_err(|err| ctx(what, err));
+        let (ka, qa) = low
+            .angle(&j.alpha, &format!("alpha{n}"))
+            .map_err(|e| ctx("alpha", e))?;
         let (cos_alpha, sin_alpha) = (Expr::cos(ka.clone(), qa), Expr::sin(ka, qa));
-        let (kt, qt) = low.angle(&j.theta, &format!("theta{n}")).map_err(|e| ctx("theta", e))?;
+        let (kt, qt) = low
+            .angle(&j.theta, &format!("theta{n}"))
+            .map_err(|e| ctx("theta", e))?;
         let (cos_theta, sin_theta, d) = match j.kind {
             JointKind::Revolute => {
                 let k = crate::expr::combine_freq(&kt, &vec![(Angle::Joint(i as u16), 1)]);
-                (Expr::cos(k.clone(), qt), Expr::sin(k, qt), sc(&j.d, "d", &mut low)?)
+                (
+                    Expr::cos(k.clone(), qt),
+                    Expr::sin(k, qt),
+                    sc(&j.d, "d", &mut low)?,
+                )
             }
             JointKind::Prismatic => {
                 let d = &Expr::var(Var::Q(i as u16)) + &sc(&j.d, "d", &mut low)?;
@@ -519,7 +579,11 @@ pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<(Symbols, Vec<Lowe
         };
         let a = sc(&j.a, "a", &mut low)?;
         let mass = sc(&j.mass, "mass", &mut low)?;
-        let com = [sc(&j.com[0], "com", &mut low)?, sc(&j.com[1], "com", &mut low)?, sc(&j.com[2], "com", &mut low)?];
+        let com = [
+            sc(&j.com[0], "com", &mut low)?,
+            sc(&j.com[1], "com", &mut low)?,
+            sc(&j.com[2], "com", &mut low)?,
+        ];
         let mut inertia: [[Expr; 3]; 3] = Default::default();
         for (r, row) in j.inertia.iter().enumerate() {
             for (c, v) in row.iter().enumerate() {
@@ -551,9 +615,12 @@ pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<(Symbols, Vec<Lowe
         });
     }
     let gravity = [
-        low.scalar(&model.gravity[0]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
-        low.scalar(&model.gravity[1]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
-        low.scalar(&model.gravity[2]).map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+        low.scalar(&model.gravity[0])
+            .map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+        low.scalar(&model.gravity[1])
+            .map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
+        low.scalar(&model.gravity[2])
+            .map_err(|e| LowerError(format!("gravity: {}", e.0)))?,
     ];
     Ok((low.symbols, joints, gravity))
 }

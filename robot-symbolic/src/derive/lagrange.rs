@@ -44,5 +44,11 @@ pub fn derive(arm: &Arm) -> Dynamics {
         .map(|i| &sym.time_derivative(&dt_dqd[i]) - &sym.diff_q(&kinetic, i))
         .collect();
     let gravity = (0..n).map(|i| sym.diff_q(&potential, i)).collect();
-    Dynamics { mass_matrix, other_effects, gravity, kinetic_energy: kinetic, potential_energy: potential }
+    Dynamics {
+        mass_matrix,
+        other_effects,
+        gravity,
+        kinetic_energy: kinetic,
+        potential_energy: potential,
+    }
 }

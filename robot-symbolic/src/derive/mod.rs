@@ -34,7 +34,14 @@ impl Arm {
     pub fn new(model: &Model, mode: &ParamMode) -> Result<Arm, LowerError> {
         let (symbols, joints, gravity) = lower_model(model, mode)?;
         let frames = joints.iter().map(|j| link_frame(j, model.dh)).collect();
-        Ok(Arm { name: model.name.clone(), symbols, joints, frames, gravity, dh: model.dh })
+        Ok(Arm {
+            name: model.name.clone(),
+            symbols,
+            joints,
+            frames,
+            gravity,
+            dh: model.dh,
+        })
     }
 
     /// Number of joints.
@@ -95,7 +102,11 @@ pub fn coriolis_matrix(symbols: &Symbols, m: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
     let half = Rat::new(1, 2).expect("nonzero");
     // dm[k][i][j] = dM_ij / dq_k
     let dm: Vec<Vec<Vec<Expr>>> = (0..n)
-        .map(|k| m.iter().map(|row| row.iter().map(|e| symbols.diff_q(e, k)).collect()).collect())
+        .map(|k| {
+            m.iter()
+                .map(|row| row.iter().map(|e| symbols.diff_q(e, k)).collect())
+                .collect()
+        })
         .collect();
     let mut c = vec![vec![Expr::zero(); n]; n];
     for (i, row) in c.iter_mut().enumerate() {
@@ -157,7 +168,11 @@ impl Equations {
     }
 
     /// Derives the equations of a model.
-    pub fn derive(model: &Model, mode: &ParamMode, method: Method) -> Result<Equations, LowerError> {
+    pub fn derive(
+        model: &Model,
+        mode: &ParamMode,
+        method: Method,
+    ) -> Result<Equations, LowerError> {
         let arm = Arm::new(model, mode)?;
         Ok(Equations::from_arm(&arm, method))
     }
@@ -174,7 +189,8 @@ impl Equations {
             .iter()
             .enumerate()
             .map(|(i, j)| {
-                &j.viscous.mul(&Expr::var(Var::Qd(i as u16))) + &j.coulomb.mul(&Expr::var(Var::Sgn(i as u16)))
+                &j.viscous.mul(&Expr::var(Var::Qd(i as u16)))
+                    + &j.coulomb.mul(&Expr::var(Var::Sgn(i as u16)))
             })
             .collect();
         Equations {

@@ -55,7 +55,13 @@ pub fn rnea(arm: &Arm, qd: &[Expr], qdd: &[Expr], base_acc: &Vec3) -> Vec<Expr> 
         let link = &arm.joints[i];
         // Force and moment (about the origin of frame i) on link i from link i-1.
         let (f_child, n_child) = match arm.frames.get(i + 1) {
-            Some(next) => (mat_vec(&next.rot, &f_next), add(&mat_vec(&next.rot, &n_next), &cross(&next.pos, &mat_vec(&next.rot, &f_next)))),
+            Some(next) => (
+                mat_vec(&next.rot, &f_next),
+                add(
+                    &mat_vec(&next.rot, &n_next),
+                    &cross(&next.pos, &mat_vec(&next.rot, &f_next)),
+                ),
+            ),
             None => (zero3(), zero3()),
         };
         let f_i = add(&force[i], &f_child);
@@ -87,7 +93,9 @@ pub fn derive(arm: &Arm) -> Dynamics {
         e[j] = Expr::int(1);
         columns.push(rnea(arm, &zeros, &e, &zero3()));
     }
-    let mass_matrix: Vec<Vec<Expr>> = (0..n).map(|i| (0..n).map(|j| columns[j][i].clone()).collect()).collect();
+    let mass_matrix: Vec<Vec<Expr>> = (0..n)
+        .map(|i| (0..n).map(|j| columns[j][i].clone()).collect())
+        .collect();
     let qd: Vec<Expr> = (0..n).map(|i| Expr::var(Var::Qd(i as u16))).collect();
     let other_effects = rnea(arm, &qd, &zeros, &zero3());
     let up = arm.gravity.clone().map(|g| -&g);
@@ -95,5 +103,11 @@ pub fn derive(arm: &Arm) -> Dynamics {
     let kinetic_energy = super::kinetic_from_mass_matrix(&mass_matrix);
     let potential_energy = arm.potential_energy();
     let _ = Rat::ONE;
-    Dynamics { mass_matrix, other_effects, gravity, kinetic_energy, potential_energy }
+    Dynamics {
+        mass_matrix,
+        other_effects,
+        gravity,
+        kinetic_energy,
+        potential_energy,
+    }
 }

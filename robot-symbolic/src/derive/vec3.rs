@@ -24,7 +24,13 @@ pub fn scale(s: &Expr, a: &Vec3) -> Vec3 {
 
 /// `a x b`, skipping zero factors.
 pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
-    let m = |x: &Expr, y: &Expr| if x.is_zero() || y.is_zero() { Expr::zero() } else { x.mul(y) };
+    let m = |x: &Expr, y: &Expr| {
+        if x.is_zero() || y.is_zero() {
+            Expr::zero()
+        } else {
+            x.mul(y)
+        }
+    };
     [
         &m(&a[1], &b[2]) - &m(&a[2], &b[1]),
         &m(&a[2], &b[0]) - &m(&a[0], &b[2]),
@@ -70,7 +76,10 @@ pub fn mat_t_mul(a: &Mat3, b: &Mat3) -> Mat3 {
     let mut out: Mat3 = Default::default();
     for (i, row) in out.iter_mut().enumerate() {
         for (j, e) in row.iter_mut().enumerate() {
-            *e = dot(&[a[0][i].clone(), a[1][i].clone(), a[2][i].clone()], &[b[0][j].clone(), b[1][j].clone(), b[2][j].clone()]);
+            *e = dot(
+                &[a[0][i].clone(), a[1][i].clone(), a[2][i].clone()],
+                &[b[0][j].clone(), b[1][j].clone(), b[2][j].clone()],
+            );
         }
     }
     out

@@ -15,6 +15,7 @@
 //! expressions is then structural equality: no sampling, no floating point.
 
 mod eval;
+mod parse;
 mod print;
 
 pub use eval::{EvalContext, TrigCache};
@@ -152,7 +153,14 @@ impl Expr {
     /// A rational constant.
     pub fn constant(c: Rat) -> Expr {
         let mut e = Expr::zero();
-        e.add_term(Key { k: vec![], sin: false, mono: vec![] }, c);
+        e.add_term(
+            Key {
+                k: vec![],
+                sin: false,
+                mono: vec![],
+            },
+            c,
+        );
         e
     }
 
@@ -164,7 +172,14 @@ impl Expr {
     /// A single variable.
     pub fn var(v: Var) -> Expr {
         let mut e = Expr::zero();
-        e.add_term(Key { k: vec![], sin: false, mono: vec![(v, 1)] }, Rat::ONE);
+        e.add_term(
+            Key {
+                k: vec![],
+                sin: false,
+                mono: vec![(v, 1)],
+            },
+            Rat::ONE,
+        );
         e
     }
 
@@ -203,7 +218,14 @@ impl Expr {
         let flipped = normalise(&mut k);
         if k.is_empty() {
             if !sin {
-                self.add_term(Key { k, sin: false, mono }, c.clone());
+                self.add_term(
+                    Key {
+                        k,
+                        sin: false,
+                        mono,
+                    },
+                    c.clone(),
+                );
             }
             return;
         }
@@ -283,7 +305,11 @@ impl Expr {
                 let c = ca * cb;
                 let mono = mono_mul(&ka.mono, &kb.mono);
                 if ka.k.is_empty() || kb.k.is_empty() {
-                    let (k, sin) = if ka.k.is_empty() { (kb.k.clone(), kb.sin) } else { (ka.k.clone(), ka.sin) };
+                    let (k, sin) = if ka.k.is_empty() {
+                        (kb.k.clone(), kb.sin)
+                    } else {
+                        (ka.k.clone(), ka.sin)
+                    };
                     out.add_term(Key { k, sin, mono }, c);
                     continue;
                 }
@@ -338,7 +364,14 @@ impl Expr {
                 } else {
                     mono[pos].1 = e - 1;
                 }
-                out.add_term(Key { k: k.k.clone(), sin: k.sin, mono }, c * &Rat::int(e as i64));
+                out.add_term(
+                    Key {
+                        k: k.k.clone(),
+                        sin: k.sin,
+                        mono,
+                    },
+                    c * &Rat::int(e as i64),
+                );
             }
         }
         out
@@ -350,8 +383,19 @@ impl Expr {
         for (k, c) in &self.terms {
             if let Some(&(_, ki)) = k.k.iter().find(|e| e.0 == a) {
                 // d cos(u)/da = -k sin(u); d sin(u)/da = k cos(u)
-                let f = if k.sin { Rat::int(ki as i64) } else { Rat::int(-(ki as i64)) };
-                out.add_term(Key { k: k.k.clone(), sin: !k.sin, mono: k.mono.clone() }, c * &f);
+                let f = if k.sin {
+                    Rat::int(ki as i64)
+                } else {
+                    Rat::int(-(ki as i64))
+                };
+                out.add_term(
+                    Key {
+                        k: k.k.clone(),
+                        sin: !k.sin,
+                        mono: k.mono.clone(),
+                    },
+                    c * &f,
+                );
             }
         }
         out
@@ -362,7 +406,14 @@ impl Expr {
         let mut out = Expr::zero();
         for (k, c) in &self.terms {
             let mut term = Expr::zero();
-            term.add_term(Key { k: k.k.clone(), sin: k.sin, mono: vec![] }, c.clone());
+            term.add_term(
+                Key {
+                    k: k.k.clone(),
+                    sin: k.sin,
+                    mono: vec![],
+                },
+                c.clone(),
+            );
             let mut kept = Mono::new();
             for &(v, e) in &k.mono {
                 match f(v) {
@@ -372,7 +423,14 @@ impl Expr {
             }
             if !kept.is_empty() {
                 let mut m = Expr::zero();
-                m.add_term(Key { k: vec![], sin: false, mono: kept }, Rat::ONE);
+                m.add_term(
+                    Key {
+                        k: vec![],
+                        sin: false,
+                        mono: kept,
+                    },
+                    Rat::ONE,
+                );
                 term = term.mul(&m);
             }
             out.add_scaled(&term, &Rat::ONE);
@@ -460,7 +518,10 @@ mod tests {
         // cos(a) cos(b) - sin(a) sin(b) = cos(a + b)
         let (ca, sa) = (Expr::cos(vec![(q(0), 1)], 0), Expr::sin(vec![(q(0), 1)], 0));
         let (cb, sb) = (Expr::cos(vec![(q(1), 1)], 0), Expr::sin(vec![(q(1), 1)], 0));
-        assert_eq!(&ca.mul(&cb) - &sa.mul(&sb), Expr::cos(vec![(q(0), 1), (q(1), 1)], 0));
+        assert_eq!(
+            &ca.mul(&cb) - &sa.mul(&sb),
+            Expr::cos(vec![(q(0), 1), (q(1), 1)], 0)
+        );
         // sin is odd, cos is even
         assert_eq!(Expr::sin(vec![(q(0), -1)], 0), -&sa);
         assert_eq!(Expr::cos(vec![(q(0), -1)], 0), ca);
@@ -476,7 +537,12 @@ mod tests {
         let c = Expr::cos(vec![(q(0), 2)], 0);
         let e = x.pow(3).mul(&c);
         assert_eq!(e.diff_var(Var::Qd(0)), x.pow(2).mul(&c).scale(&Rat::int(3)));
-        assert_eq!(e.diff_angle(q(0)), x.pow(3).mul(&Expr::sin(vec![(q(0), 2)], 0)).scale(&Rat::int(-2)));
+        assert_eq!(
+            e.diff_angle(q(0)),
+            x.pow(3)
+                .mul(&Expr::sin(vec![(q(0), 2)], 0))
+                .scale(&Rat::int(-2))
+        );
         assert!(e.diff_angle(q(1)).is_zero());
     }
 }

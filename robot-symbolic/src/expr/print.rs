@@ -31,8 +31,9 @@ fn split_index(name: &str) -> (&str, &str) {
 }
 
 const GREEK: &[&str] = &[
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu", "nu", "xi",
-    "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega",
+    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
+    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
+    "omega",
 ];
 
 fn latex_name(name: &str) -> String {
@@ -48,19 +49,34 @@ fn latex_name(name: &str) -> String {
     } else {
         base.to_string()
     };
-    let sub = [under, idx].iter().filter(|s| !s.is_empty()).cloned().collect::<Vec<_>>().join(",");
-    if sub.is_empty() { base } else { format!("{base}_{{{sub}}}") }
+    let sub = [under, idx]
+        .iter()
+        .filter(|s| !s.is_empty())
+        .cloned()
+        .collect::<Vec<_>>()
+        .join(",");
+    if sub.is_empty() {
+        base
+    } else {
+        format!("{base}_{{{sub}}}")
+    }
 }
 
 impl<'a> Printer<'a> {
     /// A printer using the model's names.
     pub fn new(symbols: &'a Symbols, notation: Notation) -> Printer<'a> {
-        Printer { symbols: Some(symbols), notation }
+        Printer {
+            symbols: Some(symbols),
+            notation,
+        }
     }
 
     /// A printer without names (symbols print as `p0`, `p1`, ...).
     pub fn anonymous(notation: Notation) -> Printer<'static> {
-        Printer { symbols: None, notation }
+        Printer {
+            symbols: None,
+            notation,
+        }
     }
 
     fn param_name(&self, id: u16) -> String {

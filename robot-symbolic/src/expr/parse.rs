@@ -1,0 +1,319 @@
+//! Reading expressions over the state back in: `2*m2*a1*a2*cos(q2) + b1*qd1 + c1*sign(qd1)`.
+//!
+//! This is the syntax [`Notation::Code`](super::Notation::Code) prints. It exists so that
+//! equations can be typed in by hand (the lecture's, in tests) and compared exactly with
+//! derived ones. Names: the model's parameters and constant angles, `q1`.. (a revolute
+//! joint's angle only inside `cos`/`sin`; a prismatic joint's position anywhere), `qd1`..,
+//! `sign(qd1)`, `pi` inside angles. Division only by numbers, `^` only by integers.
+
+use super::{Angle, Expr, Freq, Var};
+use crate::model::JointKind;
+use crate::rational::Rat;
+use crate::symbols::Symbols;
+
+#[derive(Clone, Debug, PartialEq)]
+enum Tok {
+    Num(String),
+    Ident(String),
+    Op(char),
+}
+
+fn lex(s: &str) -> Result<Vec<Tok>, String> {
+    let b = s.as_bytes();
+    let mut i = 0;
+    let mut out = Vec::new();
+    while i < b.len() {
+        let c = b[i] as char;
+        if c.is_whitespace() {
+            i += 1;
+        } else if c.is_ascii_digit() || c == '.' {
+            let st = i;
+            while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+                i += 1;
+            }
+            if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+                let save = i;
+                i += 1;
+                if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+                    i += 1;
+                }
+                if i < b.len() && b[i].is_ascii_digit() {
+                    while i < b.len() && b[i].is_ascii_digit() {
+                        i += 1;
+                    }
+                } else {
+                    i = save;
+                }
+            }
+            out.push(Tok::Num(s[st..i].to_string()));
+        } else if c.is_ascii_alphabetic() || c == '_' {
+            let st = i;
+            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                i += 1;
+            }
+            out.push(Tok::Ident(s[st..i].to_string()));
+        } else if "+-*/^(),".contains(c) {
+            out.push(Tok::Op(c));
+            i += 1;
+        } else {
+            return Err(format!("unexpected character `{c}` at offset {i}"));
+        }
+    }
+    Ok(out)
+}
+
+/// A parsed value: an expression, or a linear angle (combination plus multiple of pi).
+#[derive(Clone, Debug)]
+enum Val {
+    E(Expr),
+    /// angle combination (rational coefficients) and the coefficient of pi
+    A(Vec<(Angle, Rat)>, Rat),
+}
+
+struct P<'a> {
+    toks: Vec<Tok>,
+    pos: usize,
+    sym: &'a Symbols,
+}
+
+fn joint_index(name: &str, prefix: &str, n: usize) -> Option<usize> {
+    let rest = name.strip_prefix(prefix)?;
+    let i: usize = rest.parse().ok()?;
+    (rest.chars().all(|c| c.is_ascii_digit()) && i >= 1 && i <= n).then(|| i - 1)
+}
+
+fn to_expr(v: Val) -> Result<Expr, String> {
+    match v {
+        Val::E(e) => Ok(e),
+        Val::A(k, pi) if k.is_empty() && pi.is_zero() => Ok(Expr::zero()),
+        Val::A(..) => Err(
+            "an angle (q of a revolute joint, or pi) may only appear inside cos() or sin()".into(),
+        ),
+    }
+}
+
+fn to_angle(v: Val) -> Result<(Vec<(Angle, Rat)>, Rat), String> {
+    match v {
+        Val::A(k, pi) => Ok((k, pi)),
+        Val::E(e) => match e.as_constant() {
+            Some(c) if c.is_zero() => Ok((vec![], Rat::ZERO)),
+            _ => Err(format!(
+                "`{e:?}` is not an angle: use joint angles, constant angles and pi"
+            )),
+        },
+    }
+}
+
+fn add_angles(a: &[(Angle, Rat)], b: &[(Angle, Rat)], s: &Rat) -> Vec<(Angle, Rat)> {
+    let mut out = a.to_vec();
+    for (ang, c) in b {
+        let c = c * s;
+        match out.iter_mut().find(|e| e.0 == *ang) {
+            Some(e) => e.1 = &e.1 + &c,
+            None => out.push((*ang, c)),
+        }
+    }
+    out.retain(|e| !e.1.is_zero());
+    out
+}
+
+impl P<'_> {
+    fn peek(&self) -> Option<&Tok> {
+        self.toks.get(self.pos)
+    }
+
+    fn eat(&mut self, c: char) -> bool {
+        if self.peek() == Some(&Tok::Op(c)) {
+            self.pos += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn sum(&mut self) -> Result<Val, String> {
+        let mut acc = self.product()?;
+        loop {
+            let s = if self.eat('+') {
+                Rat::ONE
+            } else if self.eat('-') {
+                Rat::int(-1)
+            } else {
+                return Ok(acc);
+            };
+            let rhs = self.product()?;
+            acc = match (acc, rhs) {
+                (Val::E(l), Val::E(r)) => Val::E(&l + &r.scale(&s)),
+                (l, r) => {
+                    let ((k1, p1), (k2, p2)) = (to_angle(l)?, to_angle(r)?);
+                    Val::A(add_angles(&k1, &k2, &s), &p1 + &(&p2 * &s))
+                }
+            };
+        }
+    }
+
+    fn product(&mut self) -> Result<Val, String> {
+        let mut acc = self.unary()?;
+        loop {
+            if self.eat('*') {
+                let r = self.unary()?;
+                acc = self.mul(acc, r)?;
+            } else if self.eat('/') {
+                let r = to_expr(self.unary()?)?;
+                let c = r
+                    .as_constant()
+                    .filter(|c| !c.is_zero())
+                    .ok_or("division only by a nonzero number")?;
+                acc = self.mul(acc, Val::E(Expr::constant(c.recip().expect("nonzero"))))?;
+            } else {
+                return Ok(acc);
+            }
+        }
+    }
+
+    fn mul(&self, a: Val, b: Val) -> Result<Val, String> {
+        match (a, b) {
+            (Val::A(k, p), Val::E(e)) | (Val::E(e), Val::A(k, p)) => {
+                let c = e
+                    .as_constant()
+                    .ok_or("an angle may only be multiplied by a number")?;
+                Ok(Val::A(
+                    k.into_iter().map(|(a, x)| (a, &x * &c)).collect(),
+                    &p * &c,
+                ))
+            }
+            (Val::A(..), Val::A(..)) => Err("product of two angles".into()),
+            (Val::E(a), Val::E(b)) => Ok(Val::E(a.mul(&b))),
+        }
+    }
+
+    fn unary(&mut self) -> Result<Val, String> {
+        if self.eat('-') {
+            let v = self.unary()?;
+            return self.mul(Val::E(Expr::int(-1)), v);
+        }
+        if self.eat('+') {
+            return self.unary();
+        }
+        let base = self.atom()?;
+        if self.eat('^') {
+            let neg = self.eat('-');
+            let e = match self.peek().cloned() {
+                Some(Tok::Num(n)) => {
+                    self.pos += 1;
+                    n.parse::<u32>()
+                        .map_err(|_| format!("exponent `{n}` is not a small integer"))?
+                }
+                _ => return Err("`^` takes an integer exponent".into()),
+            };
+            if neg {
+                return Err("negative exponents are not supported".into());
+            }
+            return Ok(Val::E(to_expr(base)?.pow(e)));
+        }
+        Ok(base)
+    }
+
+    fn atom(&mut self) -> Result<Val, String> {
+        let n = self.sym.dof();
+        match self.peek().cloned() {
+            Some(Tok::Num(s)) => {
+                self.pos += 1;
+                Ok(Val::E(Expr::constant(
+                    Rat::parse_decimal(&s).ok_or(format!("bad number `{s}`"))?,
+                )))
+            }
+            Some(Tok::Op('(')) => {
+                self.pos += 1;
+                let v = self.sum()?;
+                if !self.eat(')') {
+                    return Err("missing `)`".into());
+                }
+                Ok(v)
+            }
+            Some(Tok::Ident(id)) => {
+                self.pos += 1;
+                if self.eat('(') {
+                    let arg = self.sum()?;
+                    if !self.eat(')') {
+                        return Err("missing `)`".into());
+                    }
+                    return self.call(&id, arg);
+                }
+                if id == "pi" {
+                    return Ok(Val::A(vec![], Rat::ONE));
+                }
+                if let Some(i) = joint_index(&id, "qd", n) {
+                    return Ok(Val::E(Expr::var(Var::Qd(i as u16))));
+                }
+                if let Some(i) = joint_index(&id, "q", n) {
+                    return Ok(match self.sym.joints[i].kind {
+                        JointKind::Revolute => {
+                            Val::A(vec![(Angle::Joint(i as u16), Rat::ONE)], Rat::ZERO)
+                        }
+                        JointKind::Prismatic => Val::E(Expr::var(Var::Q(i as u16))),
+                    });
+                }
+                if let Some(id) = self.sym.find(&id) {
+                    return Ok(Val::E(Expr::var(Var::Param(id))));
+                }
+                if let Some(a) = self.sym.const_angles().iter().position(|a| a.name == id) {
+                    return Ok(Val::A(vec![(Angle::Const(a as u16), Rat::ONE)], Rat::ZERO));
+                }
+                Err(format!("unknown name `{id}`"))
+            }
+            Some(t) => Err(format!("unexpected `{t:?}`")),
+            None => Err("unexpected end of expression".into()),
+        }
+    }
+
+    fn call(&self, f: &str, arg: Val) -> Result<Val, String> {
+        match f {
+            "cos" | "sin" => {
+                let (k, pi) = to_angle(arg)?;
+                let mut freq: Freq = Vec::new();
+                for (a, c) in k {
+                    let c = c.to_i64().ok_or("angle coefficients must be integers")?;
+                    freq.push((a, c as i32));
+                }
+                let quarters = (&pi * &Rat::int(2))
+                    .to_i64()
+                    .ok_or("only multiples of pi/2 are exact")?;
+                let q = quarters.rem_euclid(4) as i32;
+                Ok(Val::E(if f == "cos" {
+                    Expr::cos(freq, q)
+                } else {
+                    Expr::sin(freq, q)
+                }))
+            }
+            "sign" => {
+                let e = to_expr(arg)?;
+                let (k, _) = e.terms().next().ok_or("sign() of zero")?;
+                match (e.len(), k.mono.as_slice()) {
+                    (1, [(Var::Qd(i), 1)]) if k.k.is_empty() => Ok(Val::E(Expr::var(Var::Sgn(*i)))),
+                    _ => Err("sign() takes a joint velocity: sign(qd1)".into()),
+                }
+            }
+            _ => Err(format!("unknown function `{f}`")),
+        }
+    }
+}
+
+impl Expr {
+    /// Parses an expression over a model's parameters and state (see the module docs).
+    pub fn parse(text: &str, symbols: &Symbols) -> Result<Expr, String> {
+        let mut p = P {
+            toks: lex(text)?,
+            pos: 0,
+            sym: symbols,
+        };
+        let v = p.sum()?;
+        if p.pos != p.toks.len() {
+            return Err(format!(
+                "unexpected `{:?}` after the expression",
+                p.toks[p.pos]
+            ));
+        }
+        to_expr(v)
+    }
+}
