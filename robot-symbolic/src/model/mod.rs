@@ -1,0 +1,242 @@
+//! Model files: the schema of a serial arm (DH table, masses, centres of mass, inertias,
+//! friction, gravity), its validation, and diagnostics with file, line and column.
+//!
+//! Loading is a staged pipeline in the style of serde_derive's internals:
+//!
+//! 1. TOML syntax, by toml's spanned parser (stops at the first syntax error);
+//! 2. `schema`: the document's structure, walked by hand so that every unknown key, missing
+//!    field and wrong type is reported at its own position in one pass;
+//! 3. `check`: semantic checks (unknown parameters, values at the defaults, negative mass,
+//!    inertia symmetry and plausibility, names), all collected.
+//!
+//! A file is accepted when there are no errors; warnings come back with the model in
+//! [`Loaded`].
+//!
+//! ```
+//! use robot_symbolic::model::Model;
+//! let src = r#"
+//! name = "pendulum"
+//! dh = "standard"
+//! gravity = [0, "-g", 0]
+//! [parameters]
+//! l = 0.5 # length [m]
+//! m = 1.0
+//! g = 9.81
+//! [[joints]]
+//! type = "revolute"
+//! a = "l"
+//! alpha = 0
+//! d = 0
+//! theta = 0
+//! mass = "m"
+//! "#;
+//! let loaded = Model::parse(src, "pendulum.toml").unwrap();
+//! assert_eq!(loaded.model.joints[0].name, "q1");
+//! assert_eq!(loaded.model.parameter("l").unwrap().doc.as_deref(), Some("length [m]"));
+//! ```
+
+mod check;
+mod diag;
+mod pexpr;
+mod schema;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+pub use diag::{Diagnostic, ModelErrors, Severity};
+pub use pexpr::{Func, PExpr, PExprError};
+
+/// Where the link frames sit relative to the joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DhConvention {
+    /// Standard (distal) DH, as in Spong: frame i at the far end of link i, on joint i+1's
+    /// axis; T(i-1, i) = Rz(theta) Tz(d) Tx(a) Rx(alpha).
+    Standard,
+    /// Modified (proximal) DH, as in Craig: frame i on joint i's axis;
+    /// T(i-1, i) = Rx(alpha) Tx(a) Rz(theta) Tz(d).
+    Modified,
+}
+
+/// The kind of a joint, which fixes its joint variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// Rotation about z: the joint variable is added to `theta`.
+    Revolute,
+    /// Translation along z: the joint variable is added to `d`.
+    Prismatic,
+}
+
+/// A named model parameter with its default value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    /// The name used in expressions.
+    pub name: String,
+    /// The default value.
+    pub value: f64,
+    /// The value as text, as [`PExpr::Num`] would hold it: the decimal digits for a TOML
+    /// integer, Rust's shortest round-trip `format!("{}", x)` (never an exponent) for a float;
+    /// with a leading `-` for negative values (where a `PExpr` would have `Neg(Num(..))`).
+    pub value_text: String,
+    /// The table's `doc`, else the trailing `# comment` on the parameter's line.
+    pub doc: Option<String>,
+}
+
+impl Parameter {
+    /// The value as an expression: `Num(value_text)`, or `Neg(Num(..))` when negative.
+    pub fn value_expr(&self) -> PExpr {
+        match self.value_text.strip_prefix('-') {
+            Some(digits) => PExpr::Neg(Box::new(PExpr::Num(digits.to_owned()))),
+            None => PExpr::Num(self.value_text.clone()),
+        }
+    }
+}
+
+/// One joint and the link after it. Lengths in m, angles in rad, masses in kg.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// The joint variable's name (default `q{i}`, 1-based).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// DH link length.
+    pub a: PExpr,
+    /// DH link twist.
+    pub alpha: PExpr,
+    /// DH link offset; for a prismatic joint, the constant added to the joint variable.
+    pub d: PExpr,
+    /// DH joint angle; for a revolute joint, the constant added to the joint variable.
+    pub theta: PExpr,
+    /// The link's mass.
+    pub mass: PExpr,
+    /// The centre of mass in the link frame.
+    pub com: [PExpr; 3],
+    /// The inertia tensor about the centre of mass, link-frame axes (zeros: point mass).
+    /// Validated symmetric.
+    pub inertia: [[PExpr; 3]; 3],
+    /// Viscous friction coefficient (torque per joint velocity).
+    pub viscous: PExpr,
+    /// Coulomb friction magnitude (torque times sign of the joint velocity, sign(0) = 0).
+    pub coulomb: PExpr,
+}
+
+/// A validated arm model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// The model's name.
+    pub name: String,
+    /// Free text about the model.
+    pub description: Option<String>,
+    /// Which DH convention the joint table uses.
+    pub dh: DhConvention,
+    /// Acceleration of gravity in the base frame, m/s^2 (e.g. `[0, -g, 0]` with y up).
+    pub gravity: [PExpr; 3],
+    /// Parameters in file order.
+    pub parameters: Vec<Parameter>,
+    /// Joints from base to tip; never empty.
+    pub joints: Vec<Joint>,
+}
+
+/// A model accepted with possibly some warnings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// The model.
+    pub model: Model,
+    /// Warnings (severity [`Severity::Warning`]), in source order.
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Model {
+    /// Parses and validates a model file's text. `path` is used only in diagnostics.
+    ///
+    /// On failure all errors found are returned (a TOML syntax error stops at itself).
+    pub fn parse(source: &str, path: &str) -> Result<Loaded, ModelErrors> {
+        let mut diags = diag::Diags::new(source, path);
+        let root = match toml::de::DeTable::parse(source) {
+            Ok(root) => root,
+            Err(err) => {
+                let span = err.span().unwrap_or(0..0);
+                diags.error(
+                    span,
+                    format!("TOML syntax error: {}", err.message().trim_end()),
+                );
+                return Err(ModelErrors(diags.finish().0));
+            }
+        };
+        let (model, sites) = schema::build(source, &root, &mut diags);
+        check::check(&model, &sites, &mut diags);
+        let has_errors = diags.has_errors();
+        let (errors, warnings) = diags.finish();
+        if has_errors {
+            Err(ModelErrors(errors))
+        } else {
+            Ok(Loaded { model, warnings })
+        }
+    }
+
+    /// Reads and parses a model file; an unreadable file is an error naming the path.
+    pub fn load(path: &Path) -> Result<Loaded, ModelErrors> {
+        let shown = path.display().to_string();
+        match std::fs::read_to_string(path) {
+            Ok(source) => Model::parse(&source, &shown),
+            Err(err) => Err(ModelErrors(vec![Diagnostic {
+                path: shown.clone(),
+                line: 0,
+                column: 0,
+                message: format!("cannot read model file `{shown}`: {err}"),
+                severity: Severity::Error,
+                span: 0..0,
+            }])),
+        }
+    }
+
+    /// The parameter of that name.
+    pub fn parameter(&self, name: &str) -> Option<&Parameter> {
+        self.parameters.iter().find(|p| p.name == name)
+    }
+
+    /// Changes a parameter's default value (and its `value_text`).
+    ///
+    /// Only the name and finiteness are checked; the model is not re-validated (a negative
+    /// mass, say, is then the caller's business).
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
+        if !value.is_finite() {
+            return Err(format!(
+                "parameter `{name}`: {value} is not a finite number"
+            ));
+        }
+        let names = self.parameter_names();
+        let Some(p) = self.parameters.iter_mut().find(|p| p.name == name) else {
+            let has = if names.is_empty() {
+                "the model has no parameters".to_owned()
+            } else {
+                format!("the model has: {names}")
+            };
+            return Err(format!("unknown parameter `{name}`; {has}"));
+        };
+        p.value = value;
+        p.value_text = format!("{}", if value == 0.0 { 0.0 } else { value });
+        Ok(())
+    }
+
+    /// A lookup of the parameters' current values, as [`PExpr::eval`] takes it:
+    /// `expr.eval(&model.parameter_values())`.
+    pub fn parameter_values(&self) -> impl Fn(&str) -> Option<f64> + '_ {
+        move |name| self.parameter(name).map(|p| p.value)
+    }
+
+    /// The parameters' current values by name (an owned copy, e.g. to vary some).
+    pub fn parameter_map(&self) -> HashMap<String, f64> {
+        self.parameters
+            .iter()
+            .map(|p| (p.name.clone(), p.value))
+            .collect()
+    }
+
+    fn parameter_names(&self) -> String {
+        self.parameters
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
