@@ -100,6 +100,7 @@ impl PExpr {
         let mut parser = Parser {
             tokens: &tokens,
             pos: 0,
+            depth: 0,
             end: text.len(),
         };
         let expr = parser.expr()?;
@@ -432,9 +433,13 @@ fn lex_number(bytes: &[u8], mut i: usize) -> Result<usize, PExprError> {
     Ok(i)
 }
 
+/// Deepest nesting the parser accepts.
+const MAX_DEPTH: usize = 200;
+
 struct Parser<'t> {
     tokens: &'t [Token],
     pos: usize,
+    depth: usize,
     /// Length of the text, the offset reported for "unexpected end".
     end: usize,
 }
@@ -479,14 +484,25 @@ impl Parser<'_> {
         }
     }
 
+    /// Every kind of nesting (parentheses, calls, signs, exponents) recurses through here, so
+    /// the depth limit here keeps absurd input from overflowing the stack.
     fn unary(&mut self) -> Result<PExpr, PExprError> {
-        if self.eat(&TokKind::Minus) {
-            Ok(PExpr::Neg(Box::new(self.unary()?)))
+        if self.depth >= MAX_DEPTH {
+            return Err(PExprError {
+                offset: self.peek().map_or(self.end, |t| t.offset),
+                message: format!("expression nested more than {MAX_DEPTH} levels deep"),
+            });
+        }
+        self.depth += 1;
+        let result = if self.eat(&TokKind::Minus) {
+            self.unary().map(|e| PExpr::Neg(Box::new(e)))
         } else if self.eat(&TokKind::Plus) {
             self.unary()
         } else {
             self.power()
-        }
+        };
+        self.depth -= 1;
+        result
     }
 
     fn power(&mut self) -> Result<PExpr, PExprError> {
@@ -700,6 +716,14 @@ mod tests {
         assert!(e("sqrt(-a)").is_err_and(|m| m.contains("square root")));
         assert!(e("b").is_err_and(|m| m.contains("unknown parameter `b`")));
         assert!(e("z^-1").is_err_and(|m| m.contains("division by zero")));
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
+        assert!(PExpr::parse(&deep).is_err_and(|e| e.message.contains("nested")));
+        let fine = format!("{}1{}", "(".repeat(50), ")".repeat(50));
+        assert_eq!(PExpr::parse(&fine), Ok(PExpr::Num("1".to_owned())));
     }
 
     #[test]
