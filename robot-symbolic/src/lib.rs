@@ -12,10 +12,12 @@
 //! assert_eq!(eq.dof(), 2);
 //! ```
 
+pub mod codegen;
 pub mod derive;
 pub mod expr;
 pub mod model;
 pub mod rational;
+pub mod report;
 pub mod symbols;
 
 pub use derive::{Equations, Method};

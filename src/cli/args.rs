@@ -1,0 +1,71 @@
+//! Parsing of the CLI's value arguments: number lists and `name=value` settings.
+
+use robot_symbolic::model::PExpr;
+use std::collections::HashMap;
+
+/// A user-facing error of the CLI: printed as one line, exit code 2.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl From<String> for CliError {
+    fn from(s: String) -> Self {
+        CliError(s)
+    }
+}
+
+/// Parses one number; constant expressions such as `pi/2` or `-1e-3` are accepted.
+pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
+    let bad = |why: String| CliError(format!("{what}: `{text}` is not a number ({why})"));
+    let e = PExpr::parse(text.trim()).map_err(|e| bad(e.to_string()))?;
+    let v = e.eval(&|_| None).map_err(bad)?;
+    if v.is_finite() { Ok(v) } else { Err(bad("not finite".into())) }
+}
+
+/// Parses a comma-separated list of exactly `n` numbers (`--q -0.5,1.2`).
+pub fn list(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
+    let items: Vec<&str> = text.split(',').collect();
+    if items.len() != n {
+        return Err(CliError(format!(
+            "{what}: expected {n} comma-separated values (one per joint), got {} in `{text}`",
+            items.len()
+        )));
+    }
+    items.iter().enumerate().map(|(i, t)| number(t, &format!("{what}[{}]", i + 1))).collect()
+}
+
+/// Parses `--set name=value` arguments (validated against the model later).
+pub fn settings(items: &[String]) -> Result<HashMap<String, f64>, CliError> {
+    let mut out = HashMap::new();
+    for item in items {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(CliError(format!("--set `{item}`: expected name=value, e.g. --set m1=3")));
+        };
+        let name = name.trim();
+        let v = number(value, &format!("--set {name}"))?;
+        if out.insert(name.to_string(), v).is_some() {
+            return Err(CliError(format!("--set {name}: given twice")));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lists() {
+        assert_eq!(list("-0.5,1.2", 2, "--q").unwrap(), vec![-0.5, 1.2]);
+        assert!((list("pi/2, 0", 2, "--q").unwrap()[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!(list("1", 2, "--q").unwrap_err().0.contains("expected 2"));
+        assert!(list("1,x", 2, "--q").unwrap_err().0.contains("--q[2]"));
+        assert!(settings(&["m1".into()]).is_err());
+        assert_eq!(settings(&["m1=3".into()]).unwrap()["m1"], 3.0);
+    }
+}

@@ -1,0 +1,49 @@
+//! The robot-sim command line.
+
+pub mod args;
+pub mod derive;
+pub mod eval;
+
+use args::CliError;
+use clap::{Parser, Subcommand};
+use robot_symbolic::model::Model;
+use std::path::Path;
+
+/// Model file in, equations of motion and simulations out.
+#[derive(Parser, Debug)]
+#[command(name = "robot-sim", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Derive the equations of motion of a model file and print them.
+    Derive(derive::DeriveArgs),
+    /// Evaluate the derived equations at one state (JSON).
+    Eval(eval::EvalArgs),
+}
+
+/// Loads a model file, printing its warnings to stderr.
+pub fn load_model(path: &Path) -> Result<Model, CliError> {
+    match Model::load(path) {
+        Ok(loaded) => {
+            for w in &loaded.warnings {
+                eprintln!("{w}");
+            }
+            Ok(loaded.model)
+        }
+        Err(errors) => Err(CliError(errors.to_string().trim_end().to_string())),
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: &Cli) -> Result<(), CliError> {
+    match &cli.command {
+        Command::Derive(a) => derive::run(a),
+        Command::Eval(a) => eval::run(a),
+    }
+}
