@@ -1,0 +1,259 @@
+//! The `derive` and `eval` subcommands, run as a user runs them.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use serde_json::Value;
+use std::process::Command;
+
+fn robot_sim(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("robot-sim runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn eval_json(args: &[&str]) -> Value {
+    let (code, out, err) = robot_sim(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    serde_json::from_str(&out).expect("eval prints JSON")
+}
+
+fn vec_of(v: &Value) -> Vec<f64> {
+    v.as_array().expect("array").iter().map(|x| x.as_f64().expect("number")).collect()
+}
+
+fn xorshift(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed;
+    move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
+    }
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{what}: {a} vs {b}");
+}
+
+#[test]
+fn derive_prints_the_lecture_terms() {
+    let (code, out, err) = robot_sim(&["derive", "models/planar_2r.toml"]);
+    assert_eq!(code, 0, "{err}");
+    for line in [
+        "M11 = m1 a1^2 + m2 a1^2 + m2 a2^2 + 2 m2 a1 a2 C2",
+        "M12 = m2 a2^2 + m2 a1 a2 C2",
+        "M22 = m2 a2^2",
+        "V1 = -2 m2 a1 a2 S2 qd1 qd2 - m2 a1 a2 S2 qd2^2",
+        "V2 = m2 a1 a2 S2 qd1^2",
+        "g1 = m1 a1 g C1 + m2 a1 g C1 + m2 a2 g C12",
+        "g2 = m2 a2 g C12",
+        "F1 = b1 qd1 + c1 sign(qd1)",
+    ] {
+        assert!(out.contains(line), "missing `{line}` in\n{out}");
+    }
+    let (code, latex, _) = robot_sim(&["derive", "models/planar_2r.toml", "--format", "latex"]);
+    assert_eq!(code, 0);
+    assert!(latex.contains("\\begin{align*}") && latex.contains("M_{22} &= m_{2} a_{2}^{2}"), "{latex}");
+    let (code, json, _) = robot_sim(&["derive", "models/planar_2r.toml", "--format", "json"]);
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["M"][1][1], "m2*a2^2");
+    assert_eq!(v["g"][1], "m2*a2*g*cos(q1 + q2)");
+    assert_eq!(v["dof"], 2);
+}
+
+/// The lecture's (5)-(8), in f64.
+fn lecture(p: &[f64; 9], q: &[f64], qd: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let [m1, m2, a1, a2, g, b1, b2, c1, c2] = *p;
+    let (c2_, s2) = (q[1].cos(), q[1].sin());
+    let (c1_, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+    let sign = |x: f64| if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 };
+    let m = vec![
+        m1 * a1 * a1 + m2 * a1 * a1 + m2 * a2 * a2 + 2.0 * m2 * a1 * a2 * c2_,
+        m2 * a2 * a2 + m2 * a1 * a2 * c2_,
+        m2 * a2 * a2 + m2 * a1 * a2 * c2_,
+        m2 * a2 * a2,
+    ];
+    let v = vec![
+        -m2 * a1 * a2 * s2 * qd[1] * qd[1] - 2.0 * m2 * a1 * a2 * s2 * qd[0] * qd[1],
+        m2 * a1 * a2 * s2 * qd[0] * qd[0],
+    ];
+    let gv = vec![g * ((m1 * a1 + m2 * a1) * c1_ + m2 * a2 * c12), g * m2 * a2 * c12];
+    let f = vec![b1 * qd[0] + c1 * sign(qd[0]), b2 * qd[1] + c2 * sign(qd[1])];
+    (m, v, gv, f)
+}
+
+#[test]
+fn eval_agrees_with_the_lecture_formulas() {
+    let defaults = [2.0, 1.0, 0.5, 0.4, 9.81, 0.5, 0.5, 0.5, 0.5];
+    let names = ["m1", "m2", "a1", "a2", "g", "b1", "b2", "c1", "c2"];
+    let mut rnd = xorshift(0x9e3779b97f4a7c15);
+    for case in 0..12 {
+        let mut p = defaults;
+        let mut sets = Vec::new();
+        if case % 2 == 1 {
+            for (i, v) in p.iter_mut().enumerate() {
+                *v = (rnd().abs() + 0.1 * (i as f64 + 1.0)) * if i == 4 { 5.0 } else { 1.0 };
+                sets.push(format!("{}={}", names[i], v));
+            }
+        }
+        let q = [rnd(), rnd()];
+        let qd = if case == 2 { [0.0, 0.0] } else { [rnd(), rnd()] };
+        let tau = [rnd(), rnd()];
+        let (qs, qds, taus) = (format!("{},{}", q[0], q[1]), format!("{},{}", qd[0], qd[1]), format!("{},{}", tau[0], tau[1]));
+        let mut args = vec!["eval", "models/planar_2r.toml", "--q", &qs, "--qd", &qds, "--tau", &taus];
+        for s in &sets {
+            args.push("--set");
+            args.push(s);
+        }
+        let out = eval_json(&args);
+        let (m, v, g, f) = lecture(&p, &q, &qd);
+        for (i, mij) in m.iter().enumerate() {
+            close(out["M"][i / 2][i % 2].as_f64().unwrap(), *mij, &format!("M case {case}"));
+        }
+        for (key, want) in [("V", &v), ("g", &g), ("F", &f)] {
+            for (a, b) in vec_of(&out[key]).iter().zip(want.iter()) {
+                close(*a, *b, &format!("{key} case {case}"));
+            }
+        }
+        // Forward dynamics of the lecture, (2), by an explicit 2x2 inverse.
+        let det = m[0] * m[3] - m[1] * m[2];
+        let r = [tau[0] - v[0] - f[0] - g[0], tau[1] - v[1] - f[1] - g[1]];
+        let qdd = [(m[3] * r[0] - m[1] * r[1]) / det, (-m[2] * r[0] + m[0] * r[1]) / det];
+        let got = vec_of(&out["qdd"]);
+        close(got[0], qdd[0], "qdd1");
+        close(got[1], qdd[1], "qdd2");
+        // T = 1/2 qd^T M qd, P = g (m1 y1 + m2 y2)
+        let t = 0.5 * (m[0] * qd[0] * qd[0] + 2.0 * m[1] * qd[0] * qd[1] + m[3] * qd[1] * qd[1]);
+        let y1 = p[2] * q[0].sin();
+        let y2 = y1 + p[3] * (q[0] + q[1]).sin();
+        close(out["kinetic_energy"].as_f64().unwrap(), t, "T");
+        close(out["potential_energy"].as_f64().unwrap(), p[4] * (p[0] * y1 + p[1] * y2), "P");
+    }
+}
+
+#[test]
+fn eval_inverse_dynamics_and_negative_values() {
+    let out = eval_json(&["eval", "models/planar_2r.toml", "--q", "-0.5,1.2", "--qd", "-1,0.5", "--qdd", "0.3,-0.2"]);
+    let p = [2.0, 1.0, 0.5, 0.4, 9.81, 0.5, 0.5, 0.5, 0.5];
+    let (m, v, g, f) = lecture(&p, &[-0.5, 1.2], &[-1.0, 0.5]);
+    let tau = vec_of(&out["tau"]);
+    close(tau[0], m[0] * 0.3 - m[1] * 0.2 + v[0] + g[0] + f[0], "tau1");
+    close(tau[1], m[2] * 0.3 - m[3] * 0.2 + v[1] + g[1] + f[1], "tau2");
+    assert!(out.get("qdd").is_none());
+}
+
+#[test]
+fn eval_bad_input_is_a_clear_error() {
+    let m = "models/planar_2r.toml";
+    for (args, phrase) in [
+        (vec!["eval", m, "--q", "0.1", "--qd", "0,0"], "--q: expected 2"),
+        (vec!["eval", m, "--q", "0.1,abc", "--qd", "0,0"], "--q[2]"),
+        (vec!["eval", m, "--q", "0,0", "--qd", "0,0", "--set", "m9=1"], "unknown parameter `m9`"),
+        (vec!["eval", m, "--q", "0,0", "--qd", "0,0", "--set", "m1"], "expected name=value"),
+        (vec!["eval", "models/nope.toml", "--q", "0,0", "--qd", "0,0"], "cannot read model file"),
+        (vec!["eval", m, "--q", "0,0", "--qd", "0,0", "--set", "m1=0", "--set", "m2=0", "--tau", "0,0"], "not positive definite"),
+    ] {
+        let (code, out, err) = robot_sim(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains(phrase), "{args:?}: `{err}` lacks `{phrase}`");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.is_empty());
+    }
+}
+
+/// A numeric recursive Newton-Euler for standard-DH revolute arms, in f64 with nalgebra,
+/// written independently of the symbolic core: the check for spatial arms.
+struct NumLink {
+    a: f64,
+    alpha: f64,
+    d: f64,
+    m: f64,
+    com: Vector3<f64>,
+    inertia: Matrix3<f64>,
+}
+
+fn rnea(links: &[NumLink], q: &[f64], qd: &[f64], qdd: &[f64], grav: Vector3<f64>) -> Vec<f64> {
+    let n = links.len();
+    let z = Vector3::z();
+    let (mut w, mut dw, mut a) = (Vector3::zeros(), Vector3::zeros(), -grav);
+    let mut rots = Vec::new();
+    let mut ps = Vec::new();
+    let mut ff = Vec::new();
+    let mut nn = Vec::new();
+    for i in 0..n {
+        let l = &links[i];
+        let (ct, st, ca, sa) = (q[i].cos(), q[i].sin(), l.alpha.cos(), l.alpha.sin());
+        let r = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
+        let p = Vector3::new(l.a, l.d * sa, l.d * ca); // origin i in frame i coordinates
+        let rt = r.transpose();
+        let w_new = rt * (w + z * qd[i]);
+        dw = rt * (dw + z * qdd[i] + w.cross(&(z * qd[i])));
+        w = w_new;
+        a = rt * a + dw.cross(&p) + w.cross(&w.cross(&p));
+        let ac = a + dw.cross(&l.com) + w.cross(&w.cross(&l.com));
+        ff.push(l.m * ac);
+        nn.push(l.inertia * dw + w.cross(&(l.inertia * w)));
+        rots.push(r);
+        ps.push(p);
+    }
+    let mut tau = vec![0.0; n];
+    let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+    for i in (0..n).rev() {
+        let (fc, mc) = if i + 1 < n { (rots[i + 1] * f, rots[i + 1] * m) } else { (Vector3::zeros(), Vector3::zeros()) };
+        let f_i = ff[i] + fc;
+        let m_i = nn[i] + mc + (ps[i] + links[i].com).cross(&ff[i]) + ps[i].cross(&fc);
+        tau[i] = m_i.dot(&(rots[i].transpose() * z));
+        f = f_i;
+        m = m_i;
+    }
+    tau
+}
+
+fn puma_links() -> Vec<NumLink> {
+    let h = std::f64::consts::FRAC_PI_2;
+    let sym = |xx: f64, xy: f64, xz: f64, yy: f64, yz: f64, zz: f64| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    vec![
+        NumLink { a: 0.0, alpha: h, d: 0.0, m: 0.0, com: Vector3::zeros(), inertia: sym(0.0, 0.0, 0.0, 0.35, 0.0, 0.0) },
+        NumLink { a: 0.4318, alpha: 0.0, d: 0.0, m: 17.4, com: Vector3::new(-0.3638, 0.006, 0.2275), inertia: sym(0.13, 0.0012, -0.0031, 0.524, 0.0007, 0.539) },
+        NumLink { a: 0.0203, alpha: -h, d: 0.15005, m: 4.8, com: Vector3::new(-0.0203, -0.0141, 0.070), inertia: sym(0.066, 0.0004, 0.0009, 0.086, -0.0006, 0.0125) },
+        NumLink { a: 0.0, alpha: h, d: 0.4318, m: 0.82, com: Vector3::new(0.0, 0.019, 0.0), inertia: sym(1.8e-3, 1e-5, 2e-5, 1.3e-3, -1e-5, 1.8e-3) },
+        NumLink { a: 0.0, alpha: -h, d: 0.0, m: 0.34, com: Vector3::zeros(), inertia: sym(0.3e-3, 1e-6, 0.0, 0.4e-3, 2e-6, 0.3e-3) },
+        NumLink { a: 0.0, alpha: 0.0, d: 0.0, m: 0.09, com: Vector3::new(0.0, 0.0, 0.032), inertia: sym(0.15e-3, 0.0, 1e-6, 0.15e-3, 0.0, 0.04e-3) },
+    ]
+}
+
+#[test]
+fn eval_of_a_spatial_six_joint_arm_matches_numeric_newton_euler() {
+    let links = puma_links();
+    let grav = Vector3::new(0.0, 0.0, -9.81);
+    let mut rnd = xorshift(42);
+    for _ in 0..3 {
+        let q: Vec<f64> = (0..6).map(|_| rnd()).collect();
+        let qd: Vec<f64> = (0..6).map(|_| rnd()).collect();
+        let join = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+        let out = eval_json(&["eval", "examples/models/puma560.toml", "--q", &join(&q), "--qd", &join(&qd)]);
+        let zero = vec![0.0; 6];
+        let g = rnea(&links, &q, &zero, &zero, grav);
+        let v = rnea(&links, &q, &qd, &zero, Vector3::zeros());
+        let mut m = DMatrix::zeros(6, 6);
+        for j in 0..6 {
+            let mut e = zero.clone();
+            e[j] = 1.0;
+            m.set_column(j, &DVector::from_vec(rnea(&links, &q, &zero, &e, Vector3::zeros())));
+        }
+        for i in 0..6 {
+            close(vec_of(&out["g"])[i], g[i], "puma g");
+            close(vec_of(&out["V"])[i], v[i], "puma V");
+            for j in 0..6 {
+                close(out["M"][i][j].as_f64().unwrap(), m[(i, j)], "puma M");
+            }
+        }
+    }
+}
