@@ -1,0 +1,394 @@
+//! The straight-line program both backends share: an SSA list of f64 operations, built
+//! through a hash-consing [`Builder`] so that a subexpression used twice is computed once.
+
+use std::collections::HashMap;
+
+/// Index of a node in a [`Program`]; a node only refers to nodes before it.
+pub type Id = u32;
+
+/// One SSA operation over f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Op {
+    /// Model parameter `i` (the `i`-th entry of [`Program::params`]).
+    Param(u16),
+    /// Position of joint `i` (0-based).
+    Q(u16),
+    /// Velocity of joint `i` (0-based).
+    Qd(u16),
+    /// A literal.
+    Const(f64),
+    /// `a + b`.
+    Add(Id, Id),
+    /// `a - b`.
+    Sub(Id, Id),
+    /// `a * b`.
+    Mul(Id, Id),
+    /// `a / b`.
+    Div(Id, Id),
+    /// `-a`.
+    Neg(Id),
+    /// `sqrt(a)`.
+    Sqrt(Id),
+    /// `sin(a)`; with a [`Op::Cos`] of the same argument both come from one `sin_cos`.
+    Sin(Id),
+    /// `cos(a)`.
+    Cos(Id),
+    /// `tan(a)`.
+    Tan(Id),
+    /// `a ^ b` (real exponent).
+    Powf(Id, Id),
+    /// MATLAB `sign(a)`, with sign(0) = 0.
+    Sign(Id),
+}
+
+impl Op {
+    /// The operands.
+    pub fn args(&self) -> impl Iterator<Item = Id> {
+        let (a, b) = match *self {
+            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_) => (None, None),
+            Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
+                (Some(a), Some(b))
+            }
+            Op::Neg(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Tan(a) | Op::Sign(a) => {
+                (Some(a), None)
+            }
+        };
+        a.into_iter().chain(b)
+    }
+
+    /// Whether this is an input or a literal (free to repeat in generated code).
+    pub fn is_leaf(&self) -> bool {
+        matches!(self, Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_))
+    }
+}
+
+/// Hashable form of an op (f64 by its bits).
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum OpKey {
+    Leaf(u8, u64),
+    Bin(u8, Id, Id),
+    Un(u8, Id),
+}
+
+fn key(op: &Op) -> OpKey {
+    match *op {
+        Op::Param(i) => OpKey::Leaf(0, i as u64),
+        Op::Q(i) => OpKey::Leaf(1, i as u64),
+        Op::Qd(i) => OpKey::Leaf(2, i as u64),
+        // -0.0 and 0.0 are one constant here: they only arise from folding.
+        Op::Const(c) => OpKey::Leaf(3, if c == 0.0 { 0 } else { c.to_bits() }),
+        Op::Add(a, b) => OpKey::Bin(0, a, b),
+        Op::Sub(a, b) => OpKey::Bin(1, a, b),
+        Op::Mul(a, b) => OpKey::Bin(2, a, b),
+        Op::Div(a, b) => OpKey::Bin(3, a, b),
+        Op::Powf(a, b) => OpKey::Bin(4, a, b),
+        Op::Neg(a) => OpKey::Un(0, a),
+        Op::Sqrt(a) => OpKey::Un(1, a),
+        Op::Sin(a) => OpKey::Un(2, a),
+        Op::Cos(a) => OpKey::Un(3, a),
+        Op::Tan(a) => OpKey::Un(4, a),
+        Op::Sign(a) => OpKey::Un(5, a),
+    }
+}
+
+/// What a node depends on, for ordering: parameter-only nodes first, then configuration-only ones,
+/// then the rest (a stable order that keeps every node after its operands).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stage {
+    /// Literals and parameters, and anything computed from them only.
+    Params,
+    /// Depends on the joint positions (angles, sines and cosines), not on velocities.
+    Config,
+    /// Everything else.
+    State,
+}
+
+/// A node: an operation and a name suggestion for generated code.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node {
+    /// The operation.
+    pub op: Op,
+    /// Preferred local name (`c12`, `m2_a1_a2`), if the lowering had a good one.
+    pub name: Option<String>,
+    /// Dependency class.
+    pub stage: Stage,
+}
+
+/// A named output of a program.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    /// Name used for the local in generated code (`m11`, `v2`, `x1`).
+    pub name: String,
+    /// The node holding the value.
+    pub node: Id,
+}
+
+/// A straight-line program: nodes in evaluation order and the outputs read from them.
+///
+/// Inputs are [`Op::Param`], [`Op::Q`] and [`Op::Qd`] nodes; parameter `i` is the model
+/// parameter named `params[i]` (empty when the parameters were folded in).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Program {
+    /// Names of the model parameters, in input order.
+    pub params: Vec<String>,
+    /// Number of joints.
+    pub dof: usize,
+    /// The nodes, each after its operands; parameter-only nodes form a prefix.
+    pub nodes: Vec<Node>,
+    /// The outputs, in order.
+    pub outputs: Vec<Output>,
+}
+
+impl Program {
+    /// How often each node is used as an operand or an output.
+    pub fn use_counts(&self) -> Vec<u32> {
+        let mut uses = vec![0u32; self.nodes.len()];
+        for n in &self.nodes {
+            for a in n.op.args() {
+                uses[a as usize] += 1;
+            }
+        }
+        for o in &self.outputs {
+            uses[o.node as usize] += 1;
+        }
+        uses
+    }
+
+    /// Number of arithmetic operations (excluding inputs and literals), a cost measure.
+    pub fn op_count(&self) -> usize {
+        self.nodes.iter().filter(|n| !n.op.is_leaf()).count()
+    }
+
+    /// Number of leading nodes that depend on the parameters only.
+    pub fn param_prefix(&self) -> usize {
+        self.nodes
+            .iter()
+            .take_while(|n| n.stage == Stage::Params)
+            .count()
+    }
+}
+
+/// Builds a [`Program`], sharing equal nodes and folding zeros, ones and literals.
+#[derive(Default)]
+pub struct Builder {
+    nodes: Vec<Node>,
+    index: HashMap<OpKey, Id>,
+    params: Vec<String>,
+    dof: usize,
+}
+
+impl Builder {
+    /// A builder for an arm with `dof` joints and these parameter inputs.
+    pub fn new(params: Vec<String>, dof: usize) -> Builder {
+        Builder {
+            params,
+            dof,
+            ..Builder::default()
+        }
+    }
+
+    /// The op of a node.
+    pub fn op(&self, id: Id) -> Op {
+        self.nodes[id as usize].op
+    }
+
+    /// The literal value of a node, if it is one.
+    pub fn as_const(&self, id: Id) -> Option<f64> {
+        match self.op(id) {
+            Op::Const(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Sets the name hint of a node, unless it has one (the first, most specific name wins).
+    pub fn name(&mut self, id: Id, name: impl Into<String>) {
+        let n = &mut self.nodes[id as usize];
+        if n.name.is_none() && !n.op.is_leaf() {
+            n.name = Some(name.into());
+        }
+    }
+
+    /// The name hint of a node.
+    pub fn name_of(&self, id: Id) -> Option<&str> {
+        self.nodes[id as usize].name.as_deref()
+    }
+
+    /// Adds (or finds) a node, folding what can be folded.
+    pub fn push(&mut self, op: Op) -> Id {
+        if let Some(id) = self.fold(op) {
+            return id;
+        }
+        let k = key(&op);
+        if let Some(&id) = self.index.get(&k) {
+            return id;
+        }
+        // a + b and b + a are one node (the first spelling is kept).
+        if let Op::Add(a, b) | Op::Mul(a, b) = op {
+            let swapped = if matches!(op, Op::Add(..)) {
+                Op::Add(b, a)
+            } else {
+                Op::Mul(b, a)
+            };
+            if let Some(&id) = self.index.get(&key(&swapped)) {
+                return id;
+            }
+        }
+        let stage = match op {
+            Op::Param(_) | Op::Const(_) => Stage::Params,
+            Op::Q(_) => Stage::Config,
+            Op::Qd(_) => Stage::State,
+            _ => self.args_stage(&op),
+        };
+        let id = self.nodes.len() as Id;
+        self.nodes.push(Node {
+            op,
+            name: None,
+            stage,
+        });
+        self.index.insert(k, id);
+        id
+    }
+
+    fn args_stage(&self, op: &Op) -> Stage {
+        op.args()
+            .map(|a| self.nodes[a as usize].stage)
+            .max()
+            .unwrap_or(Stage::Params)
+    }
+
+    fn fold(&mut self, op: Op) -> Option<Id> {
+        let c = |id: Id| self.as_const(id);
+        let lit = |s: &mut Builder, v: f64| Some(s.push(Op::Const(v)));
+        match op {
+            Op::Add(a, b) => match (c(a), c(b)) {
+                (Some(x), Some(y)) => lit(self, x + y),
+                (Some(x), _) if x == 0.0 => Some(b),
+                (_, Some(y)) if y == 0.0 => Some(a),
+                _ => None,
+            },
+            Op::Sub(a, b) => match (c(a), c(b)) {
+                (Some(x), Some(y)) => lit(self, x - y),
+                (Some(x), _) if x == 0.0 => Some(self.push(Op::Neg(b))),
+                (_, Some(y)) if y == 0.0 => Some(a),
+                _ => None,
+            },
+            Op::Mul(a, b) => match (c(a), c(b)) {
+                (Some(x), Some(y)) => lit(self, x * y),
+                (Some(x), _) | (_, Some(x)) if x == 0.0 => lit(self, 0.0),
+                (Some(x), _) if x == 1.0 => Some(b),
+                (_, Some(y)) if y == 1.0 => Some(a),
+                (Some(x), _) if x == -1.0 => Some(self.push(Op::Neg(b))),
+                (_, Some(y)) if y == -1.0 => Some(self.push(Op::Neg(a))),
+                _ => None,
+            },
+            Op::Div(a, b) => match (c(a), c(b)) {
+                (Some(x), Some(y)) if y != 0.0 => lit(self, x / y),
+                (_, Some(y)) if y == 1.0 => Some(a),
+                _ => None,
+            },
+            Op::Neg(a) => match self.op(a) {
+                Op::Const(x) => lit(self, -x),
+                Op::Neg(x) => Some(x),
+                _ => None,
+            },
+            Op::Sqrt(a) => c(a).map(|x| x.sqrt()).and_then(|v| lit(self, v)),
+            Op::Sin(a) => c(a).map(|x| x.sin()).and_then(|v| lit(self, v)),
+            Op::Cos(a) => c(a).map(|x| x.cos()).and_then(|v| lit(self, v)),
+            Op::Tan(a) => c(a).map(|x| x.tan()).and_then(|v| lit(self, v)),
+            Op::Powf(a, b) => match (c(a), c(b)) {
+                (Some(x), Some(y)) => lit(self, x.powf(y)),
+                (_, Some(y)) if y == 1.0 => Some(a),
+                _ => None,
+            },
+            Op::Sign(a) => c(a).map(crate::codegen::sign).and_then(|v| lit(self, v)),
+            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_) => None,
+        }
+    }
+
+    /// A literal.
+    pub fn lit(&mut self, v: f64) -> Id {
+        self.push(Op::Const(v))
+    }
+
+    /// `a + b`.
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        self.push(Op::Add(a, b))
+    }
+
+    /// `a - b`.
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        self.push(Op::Sub(a, b))
+    }
+
+    /// `a * b`.
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        self.push(Op::Mul(a, b))
+    }
+
+    /// `-a`.
+    pub fn neg(&mut self, a: Id) -> Id {
+        self.push(Op::Neg(a))
+    }
+
+    /// Finishes the program: drops nodes no output needs and puts parameter-only nodes
+    /// first, trigonometry next (both orders keep operands before their users).
+    pub fn finish(self, outputs: Vec<Output>) -> Program {
+        let n = self.nodes.len();
+        let mut live = vec![false; n];
+        for o in &outputs {
+            live[o.node as usize] = true;
+        }
+        for i in (0..n).rev() {
+            if live[i] {
+                for a in self.nodes[i].op.args() {
+                    live[a as usize] = true;
+                }
+            }
+        }
+        let mut order: Vec<usize> = (0..n).filter(|&i| live[i]).collect();
+        order.sort_by_key(|&i| self.nodes[i].stage);
+        let mut remap = vec![Id::MAX; n];
+        for (new, &old) in order.iter().enumerate() {
+            remap[old] = new as Id;
+        }
+        let r = |id: Id| remap[id as usize];
+        let nodes = order
+            .iter()
+            .map(|&old| {
+                let node = &self.nodes[old];
+                let op = match node.op {
+                    Op::Add(a, b) => Op::Add(r(a), r(b)),
+                    Op::Sub(a, b) => Op::Sub(r(a), r(b)),
+                    Op::Mul(a, b) => Op::Mul(r(a), r(b)),
+                    Op::Div(a, b) => Op::Div(r(a), r(b)),
+                    Op::Powf(a, b) => Op::Powf(r(a), r(b)),
+                    Op::Neg(a) => Op::Neg(r(a)),
+                    Op::Sqrt(a) => Op::Sqrt(r(a)),
+                    Op::Sin(a) => Op::Sin(r(a)),
+                    Op::Cos(a) => Op::Cos(r(a)),
+                    Op::Tan(a) => Op::Tan(r(a)),
+                    Op::Sign(a) => Op::Sign(r(a)),
+                    leaf => leaf,
+                };
+                Node {
+                    op,
+                    name: node.name.clone(),
+                    stage: node.stage,
+                }
+            })
+            .collect();
+        let outputs = outputs
+            .into_iter()
+            .map(|o| Output {
+                name: o.name,
+                node: r(o.node),
+            })
+            .collect();
+        Program {
+            params: self.params,
+            dof: self.dof,
+            nodes,
+            outputs,
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! Code generation: [`Equations`] -> straight-line programs -> Rust tokens or a [`Tape`].
+//!
+//! Every output (an entry of M, V, g, ...) is lowered into one shared SSA program ([`ir`])
+//! by [`lower`]: terms are grouped by their trigonometric factor, common rational, parameter
+//! and state factors are pulled out, equal subexpressions are one node (hash-consing),
+//! zeros and ones are folded, the symmetric half of M is not computed twice, and the sine
+//! and cosine of each angle combination come from one `sin_cos`. Two backends read the
+//! program: [`rust`] emits the body of a generated function (what `#[robot_sim::model]`
+//! expands to, see [`expand`]), and [`tape`] compiles it into a compact interpreted
+//! [`Tape`] for models loaded at run time.
+//!
+//! ```
+//! use robot_symbolic::{Equations, Method, ParamMode, model::Model, codegen};
+//! let src = include_str!("../../../models/planar_2r.toml");
+//! let model = Model::parse(src, "planar_2r.toml").unwrap().model;
+//! let eq = Equations::derive(&model, &ParamMode::Symbolic, Method::NewtonEuler).unwrap();
+//! let programs = codegen::program_for(&eq);
+//! let tape = programs.gravity.tape();
+//! // inputs: the parameters (in `tape.params()` order), then q, then qd
+//! let mut inputs: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
+//! inputs.extend([0.0, 0.0, 0.0, 0.0]);
+//! let mut g = [0.0; 2];
+//! let mut scratch = vec![0.0; tape.scratch_len()];
+//! tape.eval(&inputs, &mut g, &mut scratch);
+//! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
+//! ```
+
+pub mod expand;
+pub mod ir;
+pub mod lower;
+pub mod rust;
+pub mod tape;
+
+pub use expand::{ItemInfo, expand_fallback, expand_model};
+pub use ir::{Builder, Id, Node, Op, Output, Program, Stage};
+pub use tape::Tape;
+
+use crate::derive::Equations;
+use crate::expr::Expr;
+use lower::Lowerer;
+
+/// MATLAB's `sign` with sign(0) = 0 (NaN stays NaN), as the runtime's `sign`.
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        x
+    }
+}
+
+/// The programs of one derivation, one per function of the `Dynamics` trait.
+///
+/// Matrices are output row-major with both halves (M's lower half is the upper half's
+/// node, computed once). Every program takes the inputs described at [`Tape`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Programs {
+    /// M(q): `m11, m12, ..., mNN` (N*N).
+    pub mass_matrix: Program,
+    /// V(q, qd) (N).
+    pub other_effects: Program,
+    /// C(q, qd), row-major (N*N).
+    pub coriolis_matrix: Program,
+    /// g(q) (N).
+    pub gravity: Program,
+    /// F(qd) = b qd + c sign(qd) (N).
+    pub friction: Program,
+    /// Viscous then Coulomb coefficients (2N), parameters only.
+    pub friction_coefficients: Program,
+    /// M, V, g, F in one program sharing the trigonometry (N*N + 3N, in that order).
+    pub terms: Program,
+    /// T(q, qd) (1).
+    pub kinetic_energy: Program,
+    /// P(q) (1).
+    pub potential_energy: Program,
+    /// Origins of the link frames 1..=N: `x1, y1, z1, x2, ...` (3N).
+    pub joint_positions: Program,
+}
+
+/// Output names and expressions of a square matrix, using M's symmetry when `symmetric`.
+fn matrix<'e>(
+    prefix: &str,
+    m: &'e [Vec<Expr>],
+    symmetric: bool,
+) -> Vec<(String, &'e Expr, Option<usize>)> {
+    let n = m.len();
+    let sep = if n > 9 { "_" } else { "" };
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let name = format!("{prefix}{}{sep}{}", i + 1, j + 1);
+            // The lower half repeats the upper half's node when the two are equal exactly.
+            let mirror = (symmetric && j < i && m[i][j] == m[j][i]).then_some(j * n + i);
+            out.push((name, &m[i][j], mirror));
+        }
+    }
+    out
+}
+
+/// Builds one program from named outputs (`mirror`: reuse an earlier output's node).
+fn build(eq: &Equations, outputs: &[(String, &Expr, Option<usize>)]) -> Program {
+    let mut low = Lowerer::new(&eq.symbols);
+    let mut outs: Vec<Output> = Vec::with_capacity(outputs.len());
+    for (name, e, mirror) in outputs {
+        let node = match mirror {
+            Some(k) => outs[*k].node,
+            None => low.expr(e),
+        };
+        outs.push(Output {
+            name: name.clone(),
+            node,
+        });
+    }
+    low.b.finish(outs)
+}
+
+fn vector<'e>(prefix: &str, v: &'e [Expr]) -> Vec<(String, &'e Expr, Option<usize>)> {
+    v.iter()
+        .enumerate()
+        .map(|(i, e)| (format!("{prefix}{}", i + 1), e, None))
+        .collect()
+}
+
+/// The programs for every function of the `Dynamics` trait.
+pub fn program_for(eq: &Equations) -> Programs {
+    let m = matrix("m", &eq.mass_matrix, true);
+    let v = vector("v", &eq.other_effects);
+    let g = vector("g", &eq.gravity);
+    let f = vector("f", &eq.friction);
+    let mut terms = m.clone();
+    for part in [&v, &g, &f] {
+        terms.extend(part.iter().cloned());
+    }
+    let mut coefs = vector("visc", &eq.viscous);
+    coefs.extend(vector("coul", &eq.coulomb));
+    let positions: Vec<(String, &Expr, Option<usize>)> = eq
+        .joint_positions
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| {
+            ["x", "y", "z"]
+                .into_iter()
+                .zip(p.iter())
+                .map(move |(c, e)| (format!("{c}{}", i + 1), e, None))
+        })
+        .collect();
+    Programs {
+        mass_matrix: build(eq, &m),
+        other_effects: build(eq, &v),
+        coriolis_matrix: build(eq, &matrix("cor", &eq.coriolis, false)),
+        gravity: build(eq, &g),
+        friction: build(eq, &f),
+        friction_coefficients: build(eq, &coefs),
+        terms: build(eq, &terms),
+        kinetic_energy: build(eq, &[("ke".to_owned(), &eq.kinetic_energy, None)]),
+        potential_energy: build(eq, &[("pe".to_owned(), &eq.potential_energy, None)]),
+        joint_positions: build(eq, &positions),
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,306 @@
+//! The Rust backend: a [`Program`] as `let` statements and output expressions.
+//!
+//! A node gets a `let` when it is used more than once, is a sine or cosine, or is an
+//! output; everything else is written inline with the parentheses the program's evaluation
+//! order needs, so the generated code computes bit for bit what the [`super::Tape`] does.
+
+use super::ir::{Op, Program};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+use std::collections::{HashMap, HashSet};
+
+/// The body of a generated function.
+pub struct Body {
+    /// The statements computing every output.
+    pub stmts: TokenStream,
+    /// One expression per output (a local, an input or a literal).
+    pub outputs: Vec<TokenStream>,
+    /// Whether `q` is read.
+    pub uses_q: bool,
+    /// Whether `qd` is read.
+    pub uses_qd: bool,
+}
+
+const KEYWORDS: &[&str] = &[
+    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for",
+    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
+    "self", "Self", "static", "struct", "super", "trait", "true", "type", "unsafe", "use", "where",
+    "while", "async", "await", "dyn", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen", "union",
+];
+
+/// An identifier for a name from the model file (raw when it is a keyword).
+pub fn ident(name: &str) -> Ident {
+    if KEYWORDS.contains(&name) && !matches!(name, "self" | "Self" | "crate" | "super") {
+        Ident::new_raw(name, Span::call_site())
+    } else {
+        Ident::new(name, Span::call_site())
+    }
+}
+
+/// A float literal (negative values as a negation, so the token is valid).
+pub fn float(v: f64) -> TokenStream {
+    float_prec(v).0
+}
+
+/// `v` as a fraction `n / d` with a small denominator, if that is what it is exactly and
+/// its decimal form is long (`1.0 / 3.0` reads better than `0.3333333333333333`; the
+/// compiler folds it to the same value).
+fn fraction(v: f64) -> Option<(f64, f64)> {
+    if format!("{v}").len() <= 10 {
+        return None;
+    }
+    (2..=1000).map(f64::from).find_map(|d| {
+        let n = (v * d).round();
+        (n != 0.0 && n.abs() < 1e9 && n / d == v).then_some((n, d))
+    })
+}
+
+/// A literal and its precedence.
+fn float_prec(v: f64) -> (TokenStream, u8) {
+    if let Some((n, d)) = fraction(v.abs()) {
+        let (n, d) = (Literal::f64_unsuffixed(n), Literal::f64_unsuffixed(d));
+        return if v < 0.0 {
+            (quote!(-#n / #d), PROD)
+        } else {
+            (quote!(#n / #d), PROD)
+        };
+    }
+    let t = float_plain(v);
+    (t, if v < 0.0 { UNARY } else { ATOM })
+}
+
+fn float_plain(v: f64) -> TokenStream {
+    if v.is_nan() {
+        quote!(f64::NAN)
+    } else if v.is_infinite() {
+        if v > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        }
+    } else if v < 0.0 || (v == 0.0 && v.is_sign_negative()) {
+        let l = Literal::f64_unsuffixed(-v);
+        quote!(-#l)
+    } else {
+        let l = Literal::f64_unsuffixed(v);
+        quote!(#l)
+    }
+}
+
+// Precedence levels of the emitted expressions.
+const SUM: u8 = 1;
+const PROD: u8 = 2;
+const UNARY: u8 = 3;
+const ATOM: u8 = 4;
+
+struct Emitter<'p> {
+    p: &'p Program,
+    names: Vec<Option<Ident>>,
+    param: &'p dyn Fn(usize) -> TokenStream,
+}
+
+impl Emitter<'_> {
+    /// Expression of a node and its precedence.
+    fn expr(&self, id: u32) -> (TokenStream, u8) {
+        if let Some(n) = &self.names[id as usize] {
+            return (quote!(#n), ATOM);
+        }
+        let paren = |s: &Self, a: u32, min: u8| {
+            let (t, p) = s.expr(a);
+            if p < min { quote!((#t)) } else { t }
+        };
+        match self.p.nodes[id as usize].op {
+            Op::Param(i) => ((self.param)(i as usize), ATOM),
+            Op::Q(i) => {
+                let i = Literal::usize_unsuffixed(i as usize);
+                (quote!(q[#i]), ATOM)
+            }
+            Op::Qd(i) => {
+                let i = Literal::usize_unsuffixed(i as usize);
+                (quote!(qd[#i]), ATOM)
+            }
+            Op::Const(c) => float_prec(c),
+            // Left-associative: the right operand needs parentheses at its own level, so
+            // that the floating-point evaluation order is the program's.
+            Op::Add(a, b) => {
+                let (x, y) = (paren(self, a, SUM), paren(self, b, PROD));
+                (quote!(#x + #y), SUM)
+            }
+            Op::Sub(a, b) => {
+                let (x, y) = (paren(self, a, SUM), paren(self, b, PROD));
+                (quote!(#x - #y), SUM)
+            }
+            Op::Mul(a, b) => {
+                let (x, y) = (paren(self, a, PROD), paren(self, b, UNARY));
+                (quote!(#x * #y), PROD)
+            }
+            Op::Div(a, b) => {
+                let (x, y) = (paren(self, a, PROD), paren(self, b, UNARY));
+                (quote!(#x / #y), PROD)
+            }
+            Op::Neg(a) => {
+                // -(x * y) == (-x) * y exactly, and reads better.
+                if let (Op::Mul(x, y), None) =
+                    (self.p.nodes[a as usize].op, &self.names[a as usize])
+                {
+                    let (tx, px) = self.expr(x);
+                    if px == ATOM {
+                        let ty = paren(self, y, UNARY);
+                        return (quote!(-#tx * #ty), PROD);
+                    }
+                }
+                let x = paren(self, a, UNARY);
+                (quote!(-#x), UNARY)
+            }
+            Op::Sqrt(a) => self.method(a, quote!(sqrt())),
+            Op::Sin(a) => self.method(a, quote!(sin())),
+            Op::Cos(a) => self.method(a, quote!(cos())),
+            Op::Tan(a) => self.method(a, quote!(tan())),
+            Op::Powf(a, b) => {
+                let (y, _) = self.expr(b);
+                self.method(a, quote!(powf(#y)))
+            }
+            Op::Sign(a) => {
+                let (x, _) = self.expr(a);
+                (quote!(::robot_sim::sign(#x)), ATOM)
+            }
+        }
+    }
+
+    fn method(&self, recv: u32, call: TokenStream) -> (TokenStream, u8) {
+        let (t, p) = self.expr(recv);
+        let t = if p < ATOM { quote!((#t)) } else { t };
+        (quote!(#t.#call), ATOM)
+    }
+}
+
+/// Emits a program; `param(i)` is the expression reading parameter `i`.
+pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream) -> Body {
+    let uses = p.use_counts();
+    let n = p.nodes.len();
+    let mut sin_of = HashMap::new();
+    let mut cos_of = HashMap::new();
+    for (i, node) in p.nodes.iter().enumerate() {
+        match node.op {
+            Op::Sin(a) => {
+                sin_of.insert(a, i);
+            }
+            Op::Cos(a) => {
+                cos_of.insert(a, i);
+            }
+            _ => {}
+        }
+    }
+    let mut eff = uses.clone();
+    for (a, _) in sin_of.iter().filter(|(a, _)| cos_of.contains_key(*a)) {
+        // A sin_cos reads its argument once.
+        eff[*a as usize] -= 1;
+    }
+    let mut out_name: HashMap<u32, &str> = HashMap::new();
+    for o in &p.outputs {
+        out_name.entry(o.node).or_insert(&o.name);
+    }
+    let mut taken: HashSet<String> = ["p", "q", "qd", "self"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let fresh = |base: &str, taken: &mut HashSet<String>| {
+        let base = if KEYWORDS.contains(&base) {
+            format!("{base}_")
+        } else {
+            base.to_owned()
+        };
+        let mut name = base.clone();
+        let mut k = 2;
+        while !taken.insert(name.clone()) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        Ident::new(&name, Span::call_site())
+    };
+    let mut names: Vec<Option<Ident>> = vec![None; n];
+    let mut temp = 0;
+    let mut bound = Vec::new();
+    for (i, node) in p.nodes.iter().enumerate() {
+        let is_trig = matches!(node.op, Op::Sin(_) | Op::Cos(_));
+        let bind = match node.op {
+            Op::Param(_) | Op::Const(_) => false,
+            Op::Q(_) | Op::Qd(_) => eff[i] >= 2,
+            _ => {
+                eff[i] >= 2
+                    || is_trig
+                    || (p.outputs.len() > 1 && out_name.contains_key(&(i as u32)))
+            }
+        };
+        if !bind {
+            continue;
+        }
+        let base = match (node.op, out_name.get(&(i as u32)), &node.name) {
+            (Op::Q(k), _, _) => format!("q{}", k + 1),
+            (Op::Qd(k), _, _) => format!("qd{}", k + 1),
+            (_, Some(o), _) => o.to_string(),
+            (_, None, Some(h)) => h.clone(),
+            _ => {
+                temp += 1;
+                format!("t{temp}")
+            }
+        };
+        names[i] = Some(fresh(&base, &mut taken));
+        bound.push(i);
+    }
+    let mut em = Emitter {
+        p,
+        names: vec![None; n],
+        param,
+    };
+    let mut stmts = TokenStream::new();
+    let mut done = vec![false; n];
+    for &i in &bound {
+        if done[i] {
+            continue;
+        }
+        let name = names[i].clone().expect("bound");
+        let node = &p.nodes[i];
+        let pair = match node.op {
+            Op::Sin(a) => cos_of.get(&a).map(|&c| (i, c, a)),
+            Op::Cos(a) => sin_of.get(&a).map(|&s| (s, i, a)),
+            _ => None,
+        };
+        if let Some((s, c, a)) = pair {
+            let (sn, cn) = (
+                names[s].clone().expect("trig is bound"),
+                names[c].clone().expect("trig is bound"),
+            );
+            let (t, pr) = em.expr(a);
+            let t = if pr < ATOM { quote!((#t)) } else { t };
+            stmts.extend(quote!(let (#sn, #cn) = #t.sin_cos();));
+            done[s] = true;
+            done[c] = true;
+            em.names[s] = Some(sn);
+            em.names[c] = Some(cn);
+            continue;
+        }
+        let (t, _) = em.expr(i as u32);
+        stmts.extend(quote!(let #name = #t;));
+        em.names[i] = Some(name);
+        done[i] = true;
+    }
+    let outputs = p.outputs.iter().map(|o| em.expr(o.node).0).collect();
+    let uses_q = p
+        .nodes
+        .iter()
+        .enumerate()
+        .any(|(i, nd)| matches!(nd.op, Op::Q(_)) && uses[i] > 0);
+    let uses_qd = p
+        .nodes
+        .iter()
+        .enumerate()
+        .any(|(i, nd)| matches!(nd.op, Op::Qd(_)) && uses[i] > 0);
+    Body {
+        stmts,
+        outputs,
+        uses_q,
+        uses_qd,
+    }
+}
