@@ -1254,26 +1254,29 @@ where
         if let Err(reason) = run.guard.check(arm, &s.y.0, &s.y.1) {
             return Err(run.blow_up(t_new, next, reason));
         }
-        let dense = Dense::new(&y, &s, h);
-        while next <= n {
-            let ts = next as f64 * dt;
-            if ts > t_new {
-                break;
+        // Only steps that contain a sample need the dense output coefficients.
+        if next as f64 * dt <= t_new {
+            let dense = Dense::new(&y, &s, h);
+            while next <= n {
+                let ts = next as f64 * dt;
+                if ts > t_new {
+                    break;
+                }
+                // The step's own end point needs no interpolation.
+                let ys = if next == n || ts == t_new {
+                    s.y
+                } else {
+                    dense.at(((ts - t) / h).clamp(0.0, 1.0))
+                };
+                let energies = match run.guard.check(arm, &ys.0, &ys.1) {
+                    Ok(e) => e,
+                    Err(reason) => return Err(run.blow_up(ts, next, reason)),
+                };
+                if let Err(e) = run.record(system, ts, &ys, energies) {
+                    return Err(run.failed(ts, next, e));
+                }
+                next += 1;
             }
-            // The step's own end point needs no interpolation.
-            let ys = if next == n || ts == t_new {
-                s.y
-            } else {
-                dense.at(((ts - t) / h).clamp(0.0, 1.0))
-            };
-            let energies = match run.guard.check(arm, &ys.0, &ys.1) {
-                Ok(e) => e,
-                Err(reason) => return Err(run.blow_up(ts, next, reason)),
-            };
-            if let Err(e) = run.record(system, ts, &ys, energies) {
-                return Err(run.failed(ts, next, e));
-            }
-            next += 1;
         }
         t = t_new;
         y = s.y;
