@@ -79,9 +79,9 @@ pub enum DynamicsError {
         row: usize,
         /// Column of the upper entry (0-based).
         col: usize,
-        /// M[row][col].
+        /// `M[row][col]`.
         upper: f64,
-        /// M[col][row].
+        /// `M[col][row]`.
         lower: f64,
     },
     /// An input or an intermediate quantity is NaN or infinite.
