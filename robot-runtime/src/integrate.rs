@@ -612,8 +612,8 @@ where
     }
 }
 
-/// A state `(q, qd)`.
-type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>);
+/// A state `(q, qd)`: joint positions and velocities.
+pub type State<const N: usize> = (SVector<f64, N>, SVector<f64, N>);
 
 /// One step of a fixed-step scheme from `(t, q, qd)` with step `dt`; returns the new
 /// `(q, qd)`. For [`IntegratorKind::Rk45`] this is one Dormand-Prince step of size `dt`
