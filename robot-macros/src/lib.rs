@@ -112,7 +112,9 @@ fn expand(args: Args, s: ItemStruct) -> TokenStream {
     }
     let shown = args.path.value();
     let span = args.path.span();
-    let root = std::env::var_os("CARGO_MANIFEST_DIR")
+    // trybuild compiles UI tests in a crate of its own; it sets the override to the real one.
+    let root = std::env::var_os("CARGO_MANIFEST_DIR_OVERRIDE")
+        .or_else(|| std::env::var_os("CARGO_MANIFEST_DIR"))
         .map(PathBuf::from)
         .unwrap_or_default();
     let abs = root.join(&shown);

@@ -262,28 +262,28 @@ impl Builder {
         match op {
             Op::Add(a, b) => match (c(a), c(b)) {
                 (Some(x), Some(y)) => lit(self, x + y),
-                (Some(x), _) if x == 0.0 => Some(b),
-                (_, Some(y)) if y == 0.0 => Some(a),
+                (Some(0.0), _) => Some(b),
+                (_, Some(0.0)) => Some(a),
                 _ => None,
             },
             Op::Sub(a, b) => match (c(a), c(b)) {
                 (Some(x), Some(y)) => lit(self, x - y),
-                (Some(x), _) if x == 0.0 => Some(self.push(Op::Neg(b))),
-                (_, Some(y)) if y == 0.0 => Some(a),
+                (Some(0.0), _) => Some(self.push(Op::Neg(b))),
+                (_, Some(0.0)) => Some(a),
                 _ => None,
             },
             Op::Mul(a, b) => match (c(a), c(b)) {
                 (Some(x), Some(y)) => lit(self, x * y),
-                (Some(x), _) | (_, Some(x)) if x == 0.0 => lit(self, 0.0),
-                (Some(x), _) if x == 1.0 => Some(b),
-                (_, Some(y)) if y == 1.0 => Some(a),
-                (Some(x), _) if x == -1.0 => Some(self.push(Op::Neg(b))),
-                (_, Some(y)) if y == -1.0 => Some(self.push(Op::Neg(a))),
+                (Some(0.0), _) | (_, Some(0.0)) => lit(self, 0.0),
+                (Some(1.0), _) => Some(b),
+                (_, Some(1.0)) => Some(a),
+                (Some(-1.0), _) => Some(self.push(Op::Neg(b))),
+                (_, Some(-1.0)) => Some(self.push(Op::Neg(a))),
                 _ => None,
             },
             Op::Div(a, b) => match (c(a), c(b)) {
                 (Some(x), Some(y)) if y != 0.0 => lit(self, x / y),
-                (_, Some(y)) if y == 1.0 => Some(a),
+                (_, Some(1.0)) => Some(a),
                 _ => None,
             },
             Op::Neg(a) => match self.op(a) {
@@ -297,7 +297,7 @@ impl Builder {
             Op::Tan(a) => c(a).map(|x| x.tan()).and_then(|v| lit(self, v)),
             Op::Powf(a, b) => match (c(a), c(b)) {
                 (Some(x), Some(y)) => lit(self, x.powf(y)),
-                (_, Some(y)) if y == 1.0 => Some(a),
+                (_, Some(1.0)) => Some(a),
                 _ => None,
             },
             Op::Sign(a) => c(a).map(crate::codegen::sign).and_then(|v| lit(self, v)),

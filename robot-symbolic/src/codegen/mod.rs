@@ -87,12 +87,12 @@ fn matrix<'e>(
     let n = m.len();
     let sep = if n > 9 { "_" } else { "" };
     let mut out = Vec::new();
-    for i in 0..n {
-        for j in 0..n {
+    for (i, row) in m.iter().enumerate() {
+        for (j, e) in row.iter().enumerate() {
             let name = format!("{prefix}{}{sep}{}", i + 1, j + 1);
             // The lower half repeats the upper half's node when the two are equal exactly.
-            let mirror = (symmetric && j < i && m[i][j] == m[j][i]).then_some(j * n + i);
-            out.push((name, &m[i][j], mirror));
+            let mirror = (symmetric && j < i && *e == m[j][i]).then_some(j * n + i);
+            out.push((name, e, mirror));
         }
     }
     out
