@@ -1,7 +1,7 @@
-//! Exact rational numbers: `i64` fast path, big integers when a value outgrows it.
+//! Exact rational numbers: `i128` fast path, big integers when a value outgrows it.
 //!
 //! Decimal constants of model files (0.4318, 9.81) are kept exact, and products of many
-//! of them (a 7-joint arm) overflow 64 bits; the representation switches to `BigInt`
+//! of them (a 7-joint arm) overflow even 128 bits; the representation switches to `BigInt`
 //! there and back as soon as the value fits again, so that equal values are always equal
 //! structurally.
 
@@ -15,7 +15,7 @@ use std::fmt;
 #[derive(Clone, PartialEq, Eq, Hash)]
 pub enum Rat {
     /// numerator, denominator (> 0), coprime.
-    Small(i64, i64),
+    Small(i128, i128),
     /// numerator, denominator (> 0), coprime; only for values that do not fit `Small`.
     Big(Box<(BigInt, BigInt)>),
 }
@@ -28,7 +28,7 @@ impl Rat {
 
     /// The integer `n`.
     pub fn int(n: i64) -> Rat {
-        Rat::Small(n, 1)
+        Rat::Small(n as i128, 1)
     }
 
     /// `n / d`; `None` when `d == 0`.
@@ -41,14 +41,14 @@ impl Rat {
 
     fn from_i128(n: i128, d: i128) -> Rat {
         let g = n.gcd(&d);
-        let (mut n, mut d) = if g > 1 { (n / g, d / g) } else { (n, d) };
+        let (n, d) = if g > 1 { (n / g, d / g) } else { (n, d) };
         if d < 0 {
-            n = -n;
-            d = -d;
-        }
-        match (i64::try_from(n), i64::try_from(d)) {
-            (Ok(n), Ok(d)) => Rat::Small(n, d),
-            _ => Rat::Big(Box::new((BigInt::from(n), BigInt::from(d)))),
+            match (n.checked_neg(), d.checked_neg()) {
+                (Some(n), Some(d)) => Rat::Small(n, d),
+                _ => Rat::from_big(BigInt::from(n), BigInt::from(d)),
+            }
+        } else {
+            Rat::Small(n, d)
         }
     }
 
@@ -59,7 +59,7 @@ impl Rat {
             n = -n;
             d = -d;
         }
-        match (n.to_i64(), d.to_i64()) {
+        match (n.to_i128(), d.to_i128()) {
             (Some(n), Some(d)) => Rat::Small(n, d),
             _ => Rat::Big(Box::new((n, d))),
         }
@@ -133,7 +133,7 @@ impl Rat {
     /// The value as an `i64` if it is an integer that fits.
     pub fn to_i64(&self) -> Option<i64> {
         match self {
-            Rat::Small(n, 1) => Some(*n),
+            Rat::Small(n, 1) => i64::try_from(*n).ok(),
             _ => None,
         }
     }
@@ -142,7 +142,8 @@ impl Rat {
     pub fn to_f64(&self) -> f64 {
         match self {
             Rat::Small(n, 1) => *n as f64,
-            Rat::Small(n, d) => *n as f64 / *d as f64,
+            Rat::Small(n, d) if n.unsigned_abs() < 1 << 53 && *d < 1 << 53 => *n as f64 / *d as f64,
+            Rat::Small(n, d) => Rat::Big(Box::new((BigInt::from(*n), BigInt::from(*d)))).to_f64(),
             Rat::Big(b) => {
                 // Scale both to about 2^60 before dividing so that neither overflows f64.
                 let (n, d) = (&b.0, &b.1);
@@ -178,7 +179,7 @@ impl Rat {
             return None;
         }
         Some(match self {
-            Rat::Small(n, d) => Rat::from_i128(*d as i128, *n as i128),
+            Rat::Small(n, d) => Rat::from_i128(*d, *n),
             Rat::Big(b) => Rat::from_big(b.1.clone(), b.0.clone()),
         })
     }
@@ -211,21 +212,25 @@ impl Default for Rat {
 impl std::ops::Add for &Rat {
     type Output = Rat;
     fn add(self, o: &Rat) -> Rat {
-        match (self, o) {
-            (Rat::Small(a, b), Rat::Small(c, d)) => {
-                if *b == 1 && *d == 1 {
-                    if let Some(s) = a.checked_add(*c) {
-                        return Rat::Small(s, 1);
-                    }
+        if let (Rat::Small(a, b), Rat::Small(c, d)) = (self, o) {
+            if b == d {
+                if let Some(n) = a.checked_add(*c) {
+                    return if *b == 1 {
+                        Rat::Small(n, 1)
+                    } else {
+                        Rat::from_i128(n, *b)
+                    };
                 }
-                let (a, b, c, d) = (*a as i128, *b as i128, *c as i128, *d as i128);
-                Rat::from_i128(a * d + c * b, b * d)
-            }
-            _ => {
-                let ((a, b), (c, d)) = (self.big_parts(), o.big_parts());
-                Rat::from_big(&a * &d + &c * &b, b * d)
+            } else if let (Some(ad), Some(cb), Some(bd)) =
+                (a.checked_mul(*d), c.checked_mul(*b), b.checked_mul(*d))
+            {
+                if let Some(n) = ad.checked_add(cb) {
+                    return Rat::from_i128(n, bd);
+                }
             }
         }
+        let ((a, b), (c, d)) = (self.big_parts(), o.big_parts());
+        Rat::from_big(&a * &d + &c * &b, b * d)
     }
 }
 
@@ -239,21 +244,28 @@ impl std::ops::Sub for &Rat {
 impl std::ops::Mul for &Rat {
     type Output = Rat;
     fn mul(self, o: &Rat) -> Rat {
-        match (self, o) {
-            (Rat::Small(a, b), Rat::Small(c, d)) => {
-                if *b == 1 && *d == 1 {
-                    if let Some(p) = a.checked_mul(*c) {
-                        return Rat::Small(p, 1);
-                    }
+        if let (Rat::Small(a, b), Rat::Small(c, d)) = (self, o) {
+            if *b == 1 && *d == 1 {
+                if let Some(p) = a.checked_mul(*c) {
+                    return Rat::Small(p, 1);
                 }
-                let (a, b, c, d) = (*a as i128, *b as i128, *c as i128, *d as i128);
-                Rat::from_i128(a * c, b * d)
             }
-            _ => {
-                let ((a, b), (c, d)) = (self.big_parts(), o.big_parts());
-                Rat::from_big(a * c, b * d)
+            match (*a, *b, *c, *d) {
+                (1, 1, ..) => return o.clone(),
+                (_, _, 1, 1) => return self.clone(),
+                (-1, 1, ..) => return -o,
+                (_, _, -1, 1) => return -self,
+                _ => {}
+            }
+            // Cross-cancel first so that the products stay small.
+            let (g1, g2) = (a.gcd(d).max(1), c.gcd(b).max(1));
+            let (a, d, c, b) = (a / g1, d / g1, c / g2, b / g2);
+            if let (Some(n), Some(m)) = (a.checked_mul(c), b.checked_mul(d)) {
+                return Rat::Small(n, m);
             }
         }
+        let ((a, b), (c, d)) = (self.big_parts(), o.big_parts());
+        Rat::from_big(a * c, b * d)
     }
 }
 
@@ -357,7 +369,8 @@ mod tests {
             back = &back * &x.recip().unwrap();
         }
         assert_eq!(back, Rat::ONE);
-        assert!((p.to_f64() - 0.4318f64.powi(12)).abs() < 1e-20);
+        // The correctly rounded value (Python: float(Fraction(2159, 5000) ** 12)); powi is off by an ulp.
+        assert_eq!(p.to_f64(), 4.201377022915556e-05);
         assert_eq!(&(&p + &Rat::ONE) - &p, Rat::ONE);
     }
 }

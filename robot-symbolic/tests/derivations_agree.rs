@@ -4,6 +4,7 @@
 use proptest::prelude::*;
 use robot_symbolic::{
     Equations, Expr, Method, ParamMode, Rat,
+    derive::{Arm, lagrange, newton_euler},
     expr::{EvalContext, Var},
     model::Model,
 };
@@ -34,24 +35,30 @@ fn joint(spatial: bool) -> impl Strategy<Value = J> {
         [1..5u32, 1..5u32, 1..5u32],
         [-1..2i32, -1..2i32, -1..2i32],
     )
-        .prop_map(|(prismatic, a, d, theta, alpha, mass, com, inertia, off)| J {
-            prismatic,
-            a,
-            d,
-            theta,
-            alpha,
-            mass,
-            com,
-            inertia,
-            off,
-        })
+        .prop_map(
+            |(prismatic, a, d, theta, alpha, mass, com, inertia, off)| J {
+                prismatic,
+                a,
+                d,
+                theta,
+                alpha,
+                mass,
+                com,
+                inertia,
+                off,
+            },
+        )
 }
 
 fn toml(joints: &[J], spatial: bool, modified: bool) -> String {
     let mut s = format!(
         "name = \"random\"\ndh = \"{}\"\ngravity = {}\n[parameters]\ng = 9.81\n",
         if modified { "modified" } else { "standard" },
-        if spatial { "[0.5, -1, \"-g\"]" } else { "[0, \"-g\", 0]" }
+        if spatial {
+            "[0.5, -1, \"-g\"]"
+        } else {
+            "[0, \"-g\", 0]"
+        }
     );
     for (i, j) in joints.iter().enumerate() {
         let alpha = match j.alpha {
@@ -61,7 +68,11 @@ fn toml(joints: &[J], spatial: bool, modified: bool) -> String {
         };
         // Planar arms keep every joint axis along z, so only revolute joints and in-plane
         // geometry (d = 0) for them; spatial ones mix both kinds.
-        let kind = if spatial && j.prismatic { "prismatic" } else { "revolute" };
+        let kind = if spatial && j.prismatic {
+            "prismatic"
+        } else {
+            "revolute"
+        };
         let d = if spatial { j.d as f64 / 10.0 } else { 0.0 };
         // Diagonal-dominant inertia: positive definite.
         let [ix, iy, iz] = j.inertia.map(|v| v as f64 / 100.0);
@@ -82,14 +93,18 @@ fn toml(joints: &[J], spatial: bool, modified: bool) -> String {
 
 fn arm() -> impl Strategy<Value = (String, usize)> {
     prop_oneof![
-        (prop::collection::vec(joint(false), 1..=5), any::<bool>()).prop_map(|(js, m)| (toml(&js, false, m), js.len())),
-        (prop::collection::vec(joint(true), 1..=4), any::<bool>()).prop_map(|(js, m)| (toml(&js, true, m), js.len())),
+        (prop::collection::vec(joint(false), 1..=5), any::<bool>())
+            .prop_map(|(js, m)| (toml(&js, false, m), js.len())),
+        (prop::collection::vec(joint(true), 1..=4), any::<bool>())
+            .prop_map(|(js, m)| (toml(&js, true, m), js.len())),
     ]
 }
 
-fn derive(src: &str, method: Method) -> Equations {
-    let model = Model::parse(src, "random.toml").unwrap_or_else(|e| panic!("{e}\n{src}")).model;
-    Equations::derive(&model, &ParamMode::Folded(Default::default()), method).expect("derivation")
+fn arm_of(src: &str) -> Arm {
+    let model = Model::parse(src, "random.toml")
+        .unwrap_or_else(|e| panic!("{e}\n{src}"))
+        .model;
+    Arm::new(&model, &ParamMode::Folded(Default::default())).expect("lowering")
 }
 
 /// Small deterministic generator for states.
@@ -101,7 +116,14 @@ fn states(seed: u64, n: usize, count: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
         x ^= x << 17;
         (x >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
     };
-    (0..count).map(|_| ((0..n).map(|_| next()).collect(), (0..n).map(|_| next()).collect())).collect()
+    (0..count)
+        .map(|_| {
+            (
+                (0..n).map(|_| next()).collect(),
+                (0..n).map(|_| next()).collect(),
+            )
+        })
+        .collect()
 }
 
 proptest! {
@@ -109,8 +131,10 @@ proptest! {
 
     #[test]
     fn newton_euler_equals_lagrange((src, n) in arm()) {
-        let ne = derive(&src, Method::NewtonEuler);
-        let la = derive(&src, Method::Lagrange);
+        // Both derivations in full: the recursion's own V pass against Euler-Lagrange.
+        let arm = arm_of(&src);
+        let ne = newton_euler::derive(&arm);
+        let la = lagrange::derive(&arm);
         for i in 0..n {
             for j in 0..n {
                 prop_assert_eq!(&ne.mass_matrix[i][j], &la.mass_matrix[i][j], "M{}{}\n{}", i + 1, j + 1, src);
@@ -125,16 +149,19 @@ proptest! {
 
     #[test]
     fn mechanical_structure((src, n) in arm()) {
-        let eq = derive(&src, Method::NewtonEuler);
+        let arm = arm_of(&src);
+        let eq = Equations::from_arm(&arm, Method::NewtonEuler);
+        let rnea_v = newton_euler::other_effects(&arm);
         let sym = &eq.symbols;
         for i in 0..n {
             // g = dP/dq
             prop_assert_eq!(&eq.gravity[i], &sym.diff_q(&eq.potential_energy, i));
-            // V = C qd
+            // V = C qd, with C from the Christoffel symbols and V from the recursion.
             let mut cqd = Expr::zero();
             for j in 0..n {
                 cqd += &eq.coriolis[i][j].mul(&Expr::var(Var::Qd(j as u16)));
             }
+            prop_assert_eq!(&rnea_v[i], &cqd);
             prop_assert_eq!(&eq.other_effects[i], &cqd);
             // dM/dt - 2 C is skew-symmetric
             for j in 0..n {

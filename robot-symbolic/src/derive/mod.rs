@@ -84,15 +84,24 @@ pub struct Dynamics {
 
 /// T = 1/2 qd^T M qd.
 pub fn kinetic_from_mass_matrix(m: &[Vec<Expr>]) -> Expr {
+    // T = 1/2 sum_i M_ii qd_i^2 + sum_{i<j} M_ij qd_i qd_j, built as one linear combination
+    // of the entries times qd_j, then times qd_i.
     let half = Rat::new(1, 2).expect("nonzero");
-    let mut t = Expr::zero();
-    for (i, row) in m.iter().enumerate() {
-        for (j, mij) in row.iter().enumerate() {
-            let qq = Expr::var(Var::Qd(i as u16)).mul(&Expr::var(Var::Qd(j as u16)));
-            t.add_scaled(&mij.mul(&qq), &half);
-        }
-    }
-    t
+    let rows: Vec<Expr> = m
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            Expr::linear_combination(row.iter().enumerate().skip(i).map(|(j, e)| {
+                let c = if i == j { half.clone() } else { Rat::ONE };
+                (e, c, Some(Var::Qd(j as u16)))
+            }))
+        })
+        .collect();
+    Expr::linear_combination(
+        rows.iter()
+            .enumerate()
+            .map(|(i, r)| (r, Rat::ONE, Some(Var::Qd(i as u16)))),
+    )
 }
 
 /// Coriolis matrix from the Christoffel symbols of M:
@@ -108,18 +117,35 @@ pub fn coriolis_matrix(symbols: &Symbols, m: &[Vec<Expr>]) -> Vec<Vec<Expr>> {
                 .collect()
         })
         .collect();
-    let mut c = vec![vec![Expr::zero(); n]; n];
-    for (i, row) in c.iter_mut().enumerate() {
-        for (j, cij) in row.iter_mut().enumerate() {
-            for k in 0..n {
-                let g = &(&dm[k][i][j] + &dm[j][i][k]) - &dm[i][j][k];
-                if !g.is_zero() {
-                    cij.add_scaled(&g.mul(&Expr::var(Var::Qd(k as u16))), &half);
-                }
-            }
-        }
-    }
-    c
+    (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    Expr::linear_combination((0..n).flat_map(|k| {
+                        let qd = Some(Var::Qd(k as u16));
+                        [
+                            (&dm[k][i][j], half.clone(), qd),
+                            (&dm[j][i][k], half.clone(), qd),
+                            (&dm[i][j][k], -&half, qd),
+                        ]
+                    }))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// V = C qd.
+pub fn coriolis_times_qd(c: &[Vec<Expr>]) -> Vec<Expr> {
+    c.iter()
+        .map(|row| {
+            Expr::linear_combination(
+                row.iter()
+                    .enumerate()
+                    .map(|(j, e)| (e, Rat::ONE, Some(Var::Qd(j as u16)))),
+            )
+        })
+        .collect()
 }
 
 /// Which derivation produces M, V and g.
@@ -178,12 +204,36 @@ impl Equations {
     }
 
     /// Derives the equations of a lowered arm.
+    ///
+    /// With Newton-Euler, M and g come from the recursion and V = C qd from the Christoffel
+    /// symbols of M: the recursion's own V pass multiplies velocity expressions together
+    /// and grows much faster with the joint count (tests check that both V agree).
     pub fn from_arm(arm: &Arm, method: Method) -> Equations {
-        let d = match method {
-            Method::NewtonEuler => newton_euler::derive(arm),
-            Method::Lagrange => lagrange::derive(arm),
+        let (mass_matrix, gravity, kinetic_energy, potential_energy, v) = match method {
+            Method::NewtonEuler => {
+                let m = newton_euler::mass_matrix(arm);
+                let t = kinetic_from_mass_matrix(&m);
+                (
+                    m,
+                    newton_euler::gravity(arm),
+                    t,
+                    arm.potential_energy(),
+                    None,
+                )
+            }
+            Method::Lagrange => {
+                let d = lagrange::derive(arm);
+                (
+                    d.mass_matrix,
+                    d.gravity,
+                    d.kinetic_energy,
+                    d.potential_energy,
+                    Some(d.other_effects),
+                )
+            }
         };
-        let coriolis = coriolis_matrix(&arm.symbols, &d.mass_matrix);
+        let coriolis = coriolis_matrix(&arm.symbols, &mass_matrix);
+        let other_effects = v.unwrap_or_else(|| coriolis_times_qd(&coriolis));
         let friction = arm
             .joints
             .iter()
@@ -196,15 +246,15 @@ impl Equations {
         Equations {
             name: arm.name.clone(),
             symbols: arm.symbols.clone(),
-            mass_matrix: d.mass_matrix,
-            other_effects: d.other_effects,
-            gravity: d.gravity,
+            mass_matrix,
+            other_effects,
+            gravity,
             friction,
             viscous: arm.joints.iter().map(|j| j.viscous.clone()).collect(),
             coulomb: arm.joints.iter().map(|j| j.coulomb.clone()).collect(),
             coriolis,
-            kinetic_energy: d.kinetic_energy,
-            potential_energy: d.potential_energy,
+            kinetic_energy,
+            potential_energy,
             joint_positions: arm.chain().into_iter().map(|(_, p)| p).collect(),
         }
     }

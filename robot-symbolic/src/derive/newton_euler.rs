@@ -10,7 +10,6 @@ use super::vec3::{Vec3, add, cross, dot, mat_t_vec, mat_vec, scale, zero3};
 use super::{Arm, Dynamics};
 use crate::expr::{Expr, Var};
 use crate::model::JointKind;
-use crate::rational::Rat;
 
 /// Joint torques for the given joint velocities, accelerations and base acceleration.
 pub fn rnea(arm: &Arm, qd: &[Expr], qdd: &[Expr], base_acc: &Vec3) -> Vec<Expr> {
@@ -83,31 +82,45 @@ pub fn rnea(arm: &Arm, qd: &[Expr], qdd: &[Expr], base_acc: &Vec3) -> Vec<Expr> 
     tau
 }
 
-/// Derives M, V, g by recursive Newton-Euler; energies from M and the link positions.
-pub fn derive(arm: &Arm) -> Dynamics {
+/// M(q) column by column: qd = 0, qdd = e_j, no gravity.
+pub fn mass_matrix(arm: &Arm) -> Vec<Vec<Expr>> {
     let n = arm.dof();
     let zeros = vec![Expr::zero(); n];
-    let mut columns = Vec::with_capacity(n);
-    for j in 0..n {
-        let mut e = zeros.clone();
-        e[j] = Expr::int(1);
-        columns.push(rnea(arm, &zeros, &e, &zero3()));
-    }
-    let mass_matrix: Vec<Vec<Expr>> = (0..n)
-        .map(|i| (0..n).map(|j| columns[j][i].clone()).collect())
+    let columns: Vec<Vec<Expr>> = (0..n)
+        .map(|j| {
+            let mut e = zeros.clone();
+            e[j] = Expr::int(1);
+            rnea(arm, &zeros, &e, &zero3())
+        })
         .collect();
+    (0..n)
+        .map(|i| (0..n).map(|j| columns[j][i].clone()).collect())
+        .collect()
+}
+
+/// V(q, qd): qdd = 0, no gravity.
+pub fn other_effects(arm: &Arm) -> Vec<Expr> {
+    let n = arm.dof();
     let qd: Vec<Expr> = (0..n).map(|i| Expr::var(Var::Qd(i as u16))).collect();
-    let other_effects = rnea(arm, &qd, &zeros, &zero3());
+    rnea(arm, &qd, &vec![Expr::zero(); n], &zero3())
+}
+
+/// g(q): at rest, the base accelerated upwards against gravity.
+pub fn gravity(arm: &Arm) -> Vec<Expr> {
+    let zeros = vec![Expr::zero(); arm.dof()];
     let up = arm.gravity.clone().map(|g| -&g);
-    let gravity = rnea(arm, &zeros, &zeros, &up);
+    rnea(arm, &zeros, &zeros, &up)
+}
+
+/// M, V, g all by recursive Newton-Euler; energies from M and the link positions.
+pub fn derive(arm: &Arm) -> Dynamics {
+    let mass_matrix = mass_matrix(arm);
     let kinetic_energy = super::kinetic_from_mass_matrix(&mass_matrix);
-    let potential_energy = arm.potential_energy();
-    let _ = Rat::ONE;
     Dynamics {
-        mass_matrix,
-        other_effects,
-        gravity,
+        other_effects: other_effects(arm),
+        gravity: gravity(arm),
         kinetic_energy,
-        potential_energy,
+        potential_energy: arm.potential_energy(),
+        mass_matrix,
     }
 }

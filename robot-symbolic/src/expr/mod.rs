@@ -291,15 +291,105 @@ impl Expr {
 
     /// `self + c * other`, in place.
     pub fn add_scaled(&mut self, other: &Expr, c: &Rat) {
-        for (k, v) in &other.terms {
-            self.add_term(k.clone(), v * c);
+        if c.is_zero() || other.is_zero() {
+            return;
         }
+        if other.len() * 16 < self.len() || self.is_zero() {
+            for (k, v) in &other.terms {
+                self.add_term(k.clone(), v * c);
+            }
+            return;
+        }
+        // Comparable sizes: one sorted merge instead of a search per term.
+        let mine = std::mem::take(&mut self.terms);
+        let mut v: Vec<(Key, Rat)> = mine.into_iter().collect();
+        v.extend(other.terms.iter().map(|(k, x)| (k.clone(), x * c)));
+        *self = Expr::from_terms(v);
+    }
+
+    /// Builds an expression from terms in any order, merging equal keys.
+    fn from_terms(mut v: Vec<(Key, Rat)>) -> Expr {
+        v.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        let mut merged: Vec<(Key, Rat)> = Vec::with_capacity(v.len());
+        for (k, c) in v {
+            match merged.last_mut() {
+                Some(last) if last.0 == k => last.1 = &last.1 + &c,
+                _ => {
+                    if merged.last().is_some_and(|l| l.1.is_zero()) {
+                        merged.pop();
+                    }
+                    merged.push((k, c));
+                }
+            }
+        }
+        if merged.last().is_some_and(|l| l.1.is_zero()) {
+            merged.pop();
+        }
+        Expr {
+            terms: merged.into_iter().collect(),
+        }
+    }
+
+    /// `sum_i c_i * v_i * e_i` for expressions `e_i`, rationals `c_i` and optional single
+    /// variables `v_i`, built in one pass (one sort instead of a merge per addition).
+    pub fn linear_combination<'a>(
+        items: impl IntoIterator<Item = (&'a Expr, Rat, Option<Var>)>,
+    ) -> Expr {
+        let mut out = Vec::new();
+        for (e, c, v) in items {
+            if c.is_zero() {
+                continue;
+            }
+            for (k, x) in &e.terms {
+                let mono = match v {
+                    Some(v) => mono_mul(&k.mono, &vec![(v, 1)]),
+                    None => k.mono.clone(),
+                };
+                out.push((
+                    Key {
+                        k: k.k.clone(),
+                        sin: k.sin,
+                        mono,
+                    },
+                    x * &c,
+                ));
+            }
+        }
+        Expr::from_terms(out)
     }
 
     /// `self * other`, with products of sines and cosines turned into sums.
     pub fn mul(&self, other: &Expr) -> Expr {
-        let mut out = Expr::zero();
+        if self.is_zero() || other.is_zero() {
+            return Expr::zero();
+        }
+        // Multiplying by a constant or a lone monomial keeps the trigonometric factors.
+        if let Some(c) = other.as_constant() {
+            return self.scale(&c);
+        }
+        if let Some(c) = self.as_constant() {
+            return other.scale(&c);
+        }
+        let mut out: Vec<(Key, Rat)> = Vec::with_capacity(2 * self.len() * other.len());
         let half = Rat::new(1, 2).expect("nonzero denominator");
+        let mut push_trig = |mut k: Freq, sin: bool, mono: Mono, c: Rat| {
+            let flipped = normalise(&mut k);
+            if k.is_empty() {
+                if !sin {
+                    out.push((
+                        Key {
+                            k,
+                            sin: false,
+                            mono,
+                        },
+                        c,
+                    ));
+                }
+                return;
+            }
+            let c = if sin && flipped { -c } else { c };
+            out.push((Key { k, sin, mono }, c));
+        };
         for (ka, ca) in &self.terms {
             for (kb, cb) in &other.terms {
                 let c = ca * cb;
@@ -310,7 +400,7 @@ impl Expr {
                     } else {
                         (ka.k.clone(), ka.sin)
                     };
-                    out.add_term(Key { k, sin, mono }, c);
+                    push_trig(k, sin, mono, c);
                     continue;
                 }
                 let c = &c * &half;
@@ -319,28 +409,28 @@ impl Expr {
                 match (ka.sin, kb.sin) {
                     // cos a cos b = (cos(a-b) + cos(a+b)) / 2
                     (false, false) => {
-                        out.add_trig(diff, false, mono.clone(), &c);
-                        out.add_trig(sum, false, mono, &c);
+                        push_trig(diff, false, mono.clone(), c.clone());
+                        push_trig(sum, false, mono, c);
                     }
                     // sin a sin b = (cos(a-b) - cos(a+b)) / 2
                     (true, true) => {
-                        out.add_trig(diff, false, mono.clone(), &c);
-                        out.add_trig(sum, false, mono, &-&c);
+                        push_trig(diff, false, mono.clone(), c.clone());
+                        push_trig(sum, false, mono, -c);
                     }
                     // sin a cos b = (sin(a+b) + sin(a-b)) / 2
                     (true, false) => {
-                        out.add_trig(sum, true, mono.clone(), &c);
-                        out.add_trig(diff, true, mono, &c);
+                        push_trig(sum, true, mono.clone(), c.clone());
+                        push_trig(diff, true, mono, c);
                     }
                     // cos a sin b = (sin(a+b) - sin(a-b)) / 2
                     (false, true) => {
-                        out.add_trig(sum, true, mono.clone(), &c);
-                        out.add_trig(diff, true, mono, &-&c);
+                        push_trig(sum, true, mono.clone(), c.clone());
+                        push_trig(diff, true, mono, -c);
                     }
                 }
             }
         }
-        out
+        Expr::from_terms(out)
     }
 
     /// `self ^ n`.
