@@ -257,3 +257,105 @@ fn eval_of_a_spatial_six_joint_arm_matches_numeric_newton_euler() {
         }
     }
 }
+
+/// One link of a modified-DH (Craig) revolute arm, for a base-frame numeric recursion.
+struct CraigLink {
+    alpha: f64,
+    a: f64,
+    d: f64,
+    m: f64,
+    com: Vector3<f64>,
+    inertia: Matrix3<f64>,
+}
+
+/// Joint torques by a base-frame Newton-Euler recursion over points (another formulation
+/// than the symbolic core's body-frame one): each joint's axis is z of its own frame, which
+/// passes through that frame's origin (Craig's convention).
+fn rnea_craig(links: &[CraigLink], q: &[f64], qd: &[f64], qdd: &[f64], grav: Vector3<f64>) -> Vec<f64> {
+    let n = links.len();
+    let (mut r, mut o) = (Matrix3::identity(), Vector3::zeros());
+    let mut axes = Vec::new();
+    let mut points = Vec::new();
+    let mut coms = Vec::new();
+    let mut inertias = Vec::new();
+    for (i, l) in links.iter().enumerate() {
+        let rx = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), l.alpha).into_inner();
+        let rz = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), q[i]).into_inner();
+        o += r * (rx * Vector3::new(l.a, 0.0, 0.0) + rx * Vector3::new(0.0, 0.0, l.d));
+        r = r * rx * rz;
+        axes.push(r * Vector3::z());
+        points.push(o);
+        coms.push(o + r * l.com);
+        inertias.push(r * l.inertia * r.transpose());
+    }
+    // Outward: angular motion, and the acceleration of each link's centre of mass.
+    let (mut w, mut dw) = (Vector3::zeros(), Vector3::zeros());
+    let (mut prev_c, mut prev_a) = (Vector3::zeros(), -grav);
+    let mut acc = Vec::new();
+    let mut ws = Vec::new();
+    let mut dws = Vec::new();
+    for i in 0..n {
+        let p = points[i];
+        // The axis point moves with link i-1.
+        let a_p = prev_a + dw.cross(&(p - prev_c)) + w.cross(&w.cross(&(p - prev_c)));
+        let w_new = w + axes[i] * qd[i];
+        dw = dw + axes[i] * qdd[i] + w.cross(&(axes[i] * qd[i]));
+        w = w_new;
+        let c = coms[i];
+        let a_c = a_p + dw.cross(&(c - p)) + w.cross(&w.cross(&(c - p)));
+        acc.push(a_c);
+        ws.push(w);
+        dws.push(dw);
+        prev_c = c;
+        prev_a = a_c;
+    }
+    // Inward: force on link i and moment about its joint point.
+    let mut tau = vec![0.0; n];
+    let (mut f_next, mut n_next) = (Vector3::zeros(), Vector3::zeros());
+    for i in (0..n).rev() {
+        let f = links[i].m * acc[i] + f_next;
+        let mut mom = inertias[i] * dws[i] + ws[i].cross(&(inertias[i] * ws[i]))
+            + (coms[i] - points[i]).cross(&(links[i].m * acc[i]))
+            + n_next;
+        if i + 1 < n {
+            mom += (points[i + 1] - points[i]).cross(&f_next);
+        }
+        tau[i] = mom.dot(&axes[i]);
+        f_next = f;
+        n_next = mom;
+    }
+    tau
+}
+
+#[test]
+fn eval_of_a_seven_joint_modified_dh_arm_matches_a_base_frame_recursion() {
+    let h = std::f64::consts::FRAC_PI_2;
+    let sym = |xx: f64, xy: f64, xz: f64, yy: f64, yz: f64, zz: f64| Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    let l = |alpha: f64, a: f64, d: f64, m: f64, c: [f64; 3], i: Matrix3<f64>| CraigLink { alpha, a, d, m, com: Vector3::from(c), inertia: i };
+    let links = [
+        l(0.0, 0.0, 0.333, 4.970684, [0.003875, 0.002081, -0.04762], sym(0.70337, -0.000139, 0.006772, 0.70661, 0.019169, 0.009117)),
+        l(-h, 0.0, 0.0, 0.646926, [-0.003141, -0.02872, 0.003495], sym(0.007962, -0.003925, 0.010254, 0.02811, 0.000704, 0.025995)),
+        l(h, 0.0, 0.316, 3.228604, [0.027518, 0.039252, -0.066502], sym(0.037242, -0.004761, -0.011396, 0.036155, -0.012805, 0.01083)),
+        l(h, 0.0825, 0.0, 3.587895, [-0.05317, 0.104419, 0.027454], sym(0.025853, 0.007796, -0.001332, 0.019552, 0.008641, 0.028323)),
+        l(-h, -0.0825, 0.384, 1.225946, [-0.011953, 0.041065, -0.038437], sym(0.035549, -0.002117, -0.004037, 0.029474, 0.000229, 0.008627)),
+        l(h, 0.0, 0.0, 1.666555, [0.060149, -0.014117, -0.010517], sym(0.001964, 0.000109, -0.001158, 0.004354, 0.000341, 0.005433)),
+        l(h, 0.088, 0.0, 0.735522, [0.010517, -0.004252, 0.061597], sym(0.012516, -0.000428, -0.001196, 0.010027, -0.000741, 0.004815)),
+    ];
+    let mut rnd = xorshift(7);
+    let q: Vec<f64> = (0..7).map(|_| rnd()).collect();
+    let qd: Vec<f64> = (0..7).map(|_| rnd()).collect();
+    let join = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+    let out = eval_json(&["eval", "examples/models/panda.toml", "--q", &join(&q), "--qd", &join(&qd)]);
+    let zero = vec![0.0; 7];
+    let g = rnea_craig(&links, &q, &zero, &zero, Vector3::new(0.0, 0.0, -9.81));
+    let v = rnea_craig(&links, &q, &qd, &zero, Vector3::zeros());
+    for i in 0..7 {
+        close(vec_of(&out["g"])[i], g[i], "panda g");
+        close(vec_of(&out["V"])[i], v[i], "panda V");
+        for j in 0..7 {
+            let mut e = zero.clone();
+            e[j] = 1.0;
+            close(out["M"][i][j].as_f64().unwrap(), rnea_craig(&links, &q, &zero, &e, Vector3::zeros())[i], "panda M");
+        }
+    }
+}
