@@ -9,7 +9,11 @@ fn main() {
     for w in &loaded.warnings {
         eprintln!("{w}");
     }
-    let mode = if folded { ParamMode::Folded(Default::default()) } else { ParamMode::Symbolic };
+    let mode = if folded {
+        ParamMode::Folded(Default::default())
+    } else {
+        ParamMode::Symbolic
+    };
     for method in [Method::NewtonEuler, Method::Lagrange] {
         let t = Instant::now();
         let eq = Equations::derive(&loaded.model, &mode, method).unwrap();
@@ -17,7 +21,12 @@ fn main() {
         let v: usize = eq.other_effects.iter().map(|e| e.len()).sum();
         let g: usize = eq.gravity.iter().map(|e| e.len()).sum();
         let c: usize = eq.coriolis.iter().flatten().map(|e| e.len()).sum();
-        println!("{method:?}: {:?}  terms M {m} V {v} g {g} C {c}", t.elapsed());
-        if std::env::args().any(|a| a == "--ne-only") { break; }
+        println!(
+            "{method:?}: {:?}  terms M {m} V {v} g {g} C {c}",
+            t.elapsed()
+        );
+        if std::env::args().any(|a| a == "--ne-only") {
+            break;
+        }
     }
 }

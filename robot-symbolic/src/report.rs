@@ -19,8 +19,12 @@ pub fn text(eq: &Equations) -> String {
     let p = Printer::new(&eq.symbols, Notation::Text);
     let n = eq.dof();
     let mut s = String::new();
-    let joints: Vec<String> =
-        eq.symbols.joints.iter().map(|j| format!("{} ({})", j.name, kind_name(j.kind))).collect();
+    let joints: Vec<String> = eq
+        .symbols
+        .joints
+        .iter()
+        .map(|j| format!("{} ({})", j.name, kind_name(j.kind)))
+        .collect();
     let _ = writeln!(s, "# {}: {} joints: {}", eq.name, n, joints.join(", "));
     let _ = writeln!(s, "# tau = M(q) qdd + V(q, qd) + F(qd) + g(q)");
     let _ = writeln!(
@@ -35,7 +39,12 @@ pub fn text(eq: &Equations) -> String {
             SymbolKind::Parameter { default, .. } => Some(format!("{} = {default}", sym.name)),
             SymbolKind::Derived(_) => None,
         })
-        .chain(eq.symbols.folded.iter().map(|(n, v)| format!("{n} = {v} (folded)")))
+        .chain(
+            eq.symbols
+                .folded
+                .iter()
+                .map(|(n, v)| format!("{n} = {v} (folded)")),
+        )
         .collect();
     if !params.is_empty() {
         let _ = writeln!(s, "# parameters: {}", params.join(", "));
@@ -43,7 +52,13 @@ pub fn text(eq: &Equations) -> String {
     let _ = writeln!(s, "\nM(q):");
     for i in 0..n {
         for j in i..n {
-            let _ = writeln!(s, "  M{}{} = {}", i + 1, j + 1, p.expr(&eq.mass_matrix[i][j]));
+            let _ = writeln!(
+                s,
+                "  M{}{} = {}",
+                i + 1,
+                j + 1,
+                p.expr(&eq.mass_matrix[i][j])
+            );
         }
     }
     if n > 1 {
@@ -69,16 +84,32 @@ pub fn latex(eq: &Equations) -> String {
     let p = Printer::new(&eq.symbols, Notation::Latex);
     let n = eq.dof();
     let mut s = String::new();
-    let _ = writeln!(s, "% {}: equations of motion tau = M(q) qdd + V(q, qd) + F(qd) + g(q)", eq.name);
-    let _ = writeln!(s, "% C_{{i}} = \\cos q_i, S_{{i}} = \\sin q_i, C_{{12}} = \\cos(q_1 + q_2)");
+    let _ = writeln!(
+        s,
+        "% {}: equations of motion tau = M(q) qdd + V(q, qd) + F(qd) + g(q)",
+        eq.name
+    );
+    let _ = writeln!(
+        s,
+        "% C_{{i}} = \\cos q_i, S_{{i}} = \\sin q_i, C_{{12}} = \\cos(q_1 + q_2)"
+    );
     let _ = writeln!(s, "\\begin{{align*}}");
     let mut lines = Vec::new();
     for i in 0..n {
         for j in i..n {
-            lines.push(format!("M_{{{}{}}} &= {}", i + 1, j + 1, p.expr(&eq.mass_matrix[i][j])));
+            lines.push(format!(
+                "M_{{{}{}}} &= {}",
+                i + 1,
+                j + 1,
+                p.expr(&eq.mass_matrix[i][j])
+            ));
         }
     }
-    for (name, v) in [("V", &eq.other_effects), ("g", &eq.gravity), ("F", &eq.friction)] {
+    for (name, v) in [
+        ("V", &eq.other_effects),
+        ("g", &eq.gravity),
+        ("F", &eq.friction),
+    ] {
         for (i, e) in v.iter().enumerate() {
             lines.push(format!("{name}_{{{}}} &= {}", i + 1, p.expr(e)));
         }
@@ -101,7 +132,9 @@ pub fn json(eq: &Equations) -> Value {
         .symbols()
         .iter()
         .filter_map(|sym| match &sym.kind {
-            SymbolKind::Parameter { default, doc } => Some(json!({"name": sym.name, "default": default, "doc": doc})),
+            SymbolKind::Parameter { default, doc } => {
+                Some(json!({"name": sym.name, "default": default, "doc": doc}))
+            }
             SymbolKind::Derived(_) => None,
         })
         .collect();

@@ -5,7 +5,9 @@ use robot_symbolic::{Equations, Expr, Method, Notation, ParamMode, Printer, mode
 
 fn derive(method: Method) -> Equations {
     let src = include_str!("../../models/planar_2r.toml");
-    let model = Model::parse(src, "models/planar_2r.toml").expect("lecture model loads").model;
+    let model = Model::parse(src, "models/planar_2r.toml")
+        .expect("lecture model loads")
+        .model;
     Equations::derive(&model, &ParamMode::Symbolic, method).expect("derivation")
 }
 
@@ -68,7 +70,10 @@ fn a_wrong_term_is_caught() {
 fn lecture_notation() {
     let eq = derive(Method::NewtonEuler);
     let p = Printer::new(&eq.symbols, Notation::Text);
-    assert_eq!(p.expr(&eq.mass_matrix[0][0]), "m1 a1^2 + m2 a1^2 + m2 a2^2 + 2 m2 a1 a2 C2");
+    assert_eq!(
+        p.expr(&eq.mass_matrix[0][0]),
+        "m1 a1^2 + m2 a1^2 + m2 a2^2 + 2 m2 a1 a2 C2"
+    );
     assert_eq!(p.expr(&eq.gravity[1]), "m2 a2 g C12");
     assert_eq!(p.expr(&eq.other_effects[1]), "m2 a1 a2 S2 qd1^2");
 }
@@ -77,8 +82,18 @@ fn lecture_notation() {
 fn code_notation_round_trips() {
     let eq = derive(Method::NewtonEuler);
     let p = Printer::new(&eq.symbols, Notation::Code);
-    for e in eq.mass_matrix.iter().flatten().chain(&eq.other_effects).chain(&eq.gravity).chain(&eq.friction) {
+    for e in eq
+        .mass_matrix
+        .iter()
+        .flatten()
+        .chain(&eq.other_effects)
+        .chain(&eq.gravity)
+        .chain(&eq.friction)
+    {
         assert_eq!(&Expr::parse(&p.expr(e), &eq.symbols).unwrap(), e);
     }
-    assert_eq!(Expr::parse(&p.expr(&eq.kinetic_energy), &eq.symbols).unwrap(), eq.kinetic_energy);
+    assert_eq!(
+        Expr::parse(&p.expr(&eq.kinetic_energy), &eq.symbols).unwrap(),
+        eq.kinetic_energy
+    );
 }

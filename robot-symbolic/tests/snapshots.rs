@@ -8,7 +8,8 @@ use robot_symbolic::{Equations, Method, ParamMode, model::Model, report};
 fn derived_equations() {
     insta::glob!("../../models", "*.toml", |path| {
         let loaded = Model::load(path).expect("shipped models load");
-        let eq = Equations::derive(&loaded.model, &ParamMode::Symbolic, Method::NewtonEuler).unwrap();
+        let eq =
+            Equations::derive(&loaded.model, &ParamMode::Symbolic, Method::NewtonEuler).unwrap();
         insta::assert_snapshot!("text", report::text(&eq));
         insta::assert_snapshot!("latex", report::latex(&eq));
     });
