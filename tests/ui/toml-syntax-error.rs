@@ -9,5 +9,8 @@ fn main() {
     let arm = Arm::default();
     let q = SVector::<f64, 1>::zeros();
     println!("{}", arm.mass_matrix(&q) + arm.coriolis_matrix(&q, &q));
-    println!("{}", arm.gravity(&q) + arm.friction(&q) + arm.other_effects(&q, &q));
+    println!(
+        "{}",
+        arm.gravity(&q) + arm.friction(&q) + arm.other_effects(&q, &q)
+    );
 }
