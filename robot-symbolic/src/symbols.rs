@@ -592,10 +592,8 @@ pub fn lower_model(
         }
         // The tensor is symmetric by validation; use one triangle so both halves are equal
         // structurally even when the file wrote them differently.
-        for r in 0..3 {
-            for c in 0..r {
-                inertia[r][c] = inertia[c][r].clone();
-            }
+        for (r, c) in [(1, 0), (2, 0), (2, 1)] {
+            inertia[r][c] = inertia[c][r].clone();
         }
         let viscous = sc(&j.viscous, "viscous", &mut low)?;
         let coulomb = sc(&j.coulomb, "coulomb", &mut low)?;

@@ -262,6 +262,11 @@ impl Expr {
         self.terms.len()
     }
 
+    /// Whether there are no terms (the expression is zero).
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
     /// Whether this is exactly zero.
     pub fn is_zero(&self) -> bool {
         self.terms.is_empty()
