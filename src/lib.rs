@@ -56,14 +56,17 @@ pub use robot_macros::model;
 pub use robot_runtime::nalgebra;
 pub use robot_runtime::*;
 pub use robot_symbolic as symbolic;
+pub mod runtime_model;
 
 /// The models shipped in `models/`, compiled in.
 pub mod models {
     /// The lecture's planar RR arm (point masses at the link tips), `models/planar_2r.toml`.
     #[crate::model("models/planar_2r.toml")]
+    #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Planar2R;
 
     /// A planar RRR arm of three uniform slender rods, `models/planar_3r.toml`.
     #[crate::model("models/planar_3r.toml")]
+    #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct Planar3R;
 }

@@ -3,6 +3,9 @@
 pub mod args;
 pub mod derive;
 pub mod eval;
+pub mod models;
+pub mod scenario;
+pub mod simulate;
 
 use args::CliError;
 use clap::{Parser, Subcommand};
@@ -25,6 +28,10 @@ pub enum Command {
     Derive(derive::DeriveArgs),
     /// Evaluate the derived equations at one state (JSON).
     Eval(eval::EvalArgs),
+    /// Simulate an arm: trajectory CSV, joint and energy plots, GIF animation, summary.
+    Simulate(Box<simulate::SimulateArgs>),
+    /// List the built-in (compiled-in) models, or show one's joints and parameters.
+    Models(models::ModelsArgs),
 }
 
 /// Loads a model file, printing its warnings to stderr.
@@ -45,5 +52,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Derive(a) => derive::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Models(a) => models::run(a),
     }
 }

@@ -1,0 +1,871 @@
+//! `robot-sim simulate`: run a model, write the trajectory, plots, animation and summary.
+//!
+//! Every setting is validated before anything runs or is written: bad input is a one-line
+//! error naming the flag or the scenario file's line and column (exit code 2), and `--out`
+//! is not even created. A run that fails while running (blow-up, forward dynamics without
+//! an answer, a torque expression failing at some t, rk45 giving up) writes nothing
+//! either: its error, with the time and step, goes to stderr and the exit code is 1.
+//!
+//! Built-in models (the files compiled in, recognised by name or by identical text) run on
+//! the generated code; any other model file is derived when the command runs and evaluated
+//! through tapes ([`robot_sim::runtime_model`]). Both give the same trajectory.
+
+use super::args::{CliError, list, number, settings};
+use super::models::Builtin;
+use super::scenario::{self, Located, Scenario};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use robot_sim::animate::{self, Animation};
+use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
+use robot_sim::nalgebra::SVector;
+use robot_sim::runtime_model::{MAX_DOF, RuntimeModel};
+use robot_sim::{
+    Dynamics, ExprTorque, FrictionModel, IntegratorKind, SimConfig, TorqueInput, Trajectory, plot,
+    simulate,
+};
+use robot_symbolic::model::{JointKind, Model};
+use serde_json::{Value, json};
+use std::cell::Cell;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Prints a line to stdout; a closed pipe (`| head`) is not worth a panic.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// Default simulated time, s (the lecture's later runs).
+const DEFAULT_DURATION: f64 = 12.0;
+/// Default step, s (the script's).
+const DEFAULT_DT: f64 = 0.01;
+/// Default band (rad or m) around the final position the arm must stay in to be at rest.
+const DEFAULT_REST_TOL: f64 = 5e-3;
+/// How long the arm must stay in that band, up to the end, to count as at rest (a slow
+/// creep, like the lecture's step on joint 1 at about 0.01 rad/s, leaves it sooner).
+const REST_SPAN: f64 = 1.0;
+/// Default smooth-friction velocity scale, rad/s or m/s.
+const DEFAULT_FRICTION_SCALE: f64 = 1e-2;
+/// The GIF's frame stride is raised so that it has at most this many frames (a few MB).
+const MAX_FRAMES: usize = 600;
+/// Runs shorter than this show no progress bar.
+const PROGRESS_DELAY: Duration = Duration::from_secs(1);
+
+const AFTER_HELP: &str = "\
+Examples:
+  robot-sim simulate                                  # the lecture's arm falling, into out/
+  robot-sim simulate --scenario scenarios/sine-joint2.toml --out out/sine
+  robot-sim simulate planar_2r --integrator rk4 --set c1=0 --set c2=0 --q0 -0.5,1.2
+  robot-sim simulate my_arm.toml --tau 0 --tau \"0.5*sin(t)\" --duration 5 --no-plots
+
+Outputs in --out: trajectory.csv, joints.png, energy.png, arm.gif, summary.json.
+Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing written).";
+
+/// Arguments of `simulate`.
+#[derive(Args, Debug)]
+#[command(after_help = AFTER_HELP)]
+pub struct SimulateArgs {
+    /// Model: a built-in name (see `robot-sim models`) or a model file (TOML). Default: the
+    /// scenario's model, else planar_2r.
+    pub model: Option<String>,
+    /// Scenario file (TOML) holding the settings below; flags given too override it.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Integrator: lecture-euler (the script's, default), euler, semi-implicit, rk4, rk45.
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<String>,
+    /// Time step (fixed-step schemes) and sample interval, s [default: 0.01].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub dt: Option<String>,
+    /// Simulated time, s [default: 12].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub duration: Option<String>,
+    /// Torque of one joint, one flag per joint in joint order: an expression of t, q1..,
+    /// qd1.. (sin, cos, exp, abs, min, ...), e.g. `--tau 0 --tau "0.5*sin(t)"`
+    /// [default: 0].
+    #[arg(long, value_name = "EXPR", allow_hyphen_values = true)]
+    pub tau: Vec<String>,
+    /// Initial joint positions, comma-separated, rad or m (e.g. `--q0 -0.5,1.2`)
+    /// [default: 0].
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub q0: Option<String>,
+    /// Initial joint velocities, comma-separated [default: 0].
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub qd0: Option<String>,
+    /// Override a model parameter (repeatable), e.g. `--set g=0 --set m2=1.5`.
+    #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// Output directory, created if missing.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Write only trajectory.csv and summary.json.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Friction law: exact (the model's b qd + c sign(qd), default) or smooth
+    /// (b qd + c tanh(qd / scale): no chattering near rest).
+    #[arg(long, value_name = "LAW")]
+    pub friction: Option<String>,
+    /// Velocity scale of smooth friction [default: 0.01].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub friction_scale: Option<String>,
+    /// rk45 relative tolerance [default: 1e-6].
+    #[arg(long, allow_hyphen_values = true)]
+    pub rtol: Option<String>,
+    /// rk45 absolute tolerance [default: 1e-9].
+    #[arg(long, allow_hyphen_values = true)]
+    pub atol: Option<String>,
+    /// GIF: every N-th sample is a frame (raised to keep at most 600 frames) [default: 10].
+    #[arg(long, value_name = "N")]
+    pub every: Option<usize>,
+    /// At rest means: every joint within this of its final position (rad or m) for the last
+    /// second or more [default: 5e-3].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub rest_tol: Option<String>,
+    /// Derive the equations at run time even for a built-in model (to compare the paths).
+    #[arg(long)]
+    pub derive_at_runtime: bool,
+}
+
+/// A validated run: everything needed, nothing done yet.
+struct Plan {
+    /// The model, parameters overridden.
+    model: Model,
+    /// Where the model came from (a built-in's file, or the path given).
+    model_file: String,
+    /// The compiled-in model to use, or `None` to derive at run time.
+    compiled: Option<&'static Builtin>,
+    scenario: Option<PathBuf>,
+    description: Option<String>,
+    integrator: IntegratorKind,
+    dt: f64,
+    duration: f64,
+    q0: Vec<f64>,
+    qd0: Vec<f64>,
+    /// Where the torques were given (for errors of their parsing).
+    tau_at: String,
+    tau: Vec<String>,
+    friction: FrictionModel,
+    rtol: f64,
+    atol: f64,
+    every: usize,
+    rest_tol: f64,
+    out: PathBuf,
+    plots: bool,
+}
+
+/// A flag's value if given, else the scenario's, with the place to name in errors.
+fn pick<T: Clone>(flag: Option<T>, name: &str, scen: &Option<Located<T>>) -> Option<(T, String)> {
+    match (flag, scen) {
+        (Some(v), _) => Some((v, name.to_owned())),
+        (None, Some(l)) => Some((l.value.clone(), l.at.clone())),
+        (None, None) => None,
+    }
+}
+
+/// A number from a flag (parsed here) or the scenario (parsed there), else the default.
+fn num(
+    flag: &Option<String>,
+    name: &str,
+    scen: &Option<Located<f64>>,
+    default: f64,
+) -> Result<(f64, String), CliError> {
+    match flag {
+        Some(text) => Ok((number(text, name)?, name.to_owned())),
+        None => Ok(scen
+            .as_ref()
+            .map_or((default, name.to_owned()), |l| (l.value, l.at.clone()))),
+    }
+}
+
+fn positive(v: (f64, String)) -> Result<f64, CliError> {
+    if v.0 > 0.0 {
+        Ok(v.0)
+    } else {
+        Err(CliError(format!("{}: must be > 0, got {}", v.1, v.0)))
+    }
+}
+
+/// Joint values from a flag (`a,b,c`) or the scenario (an array), exactly `n` of them.
+fn joint_values(
+    flag: &Option<String>,
+    name: &str,
+    scen: &Option<Located<Vec<f64>>>,
+    n: usize,
+) -> Result<Vec<f64>, CliError> {
+    match (flag, scen) {
+        (Some(text), _) => list(text, n, name),
+        (None, Some(l)) if l.value.len() != n => Err(CliError(format!(
+            "{}: expected {n} values (one per joint), got {}",
+            l.at,
+            l.value.len()
+        ))),
+        (None, Some(l)) => Ok(l.value.clone()),
+        (None, None) => Ok(vec![0.0; n]),
+    }
+}
+
+/// Finds the model: a built-in name, else a file (relative to the scenario's directory
+/// when the scenario names it).
+fn resolve_model(
+    a: &SimulateArgs,
+    scen: &Scenario,
+) -> Result<(Model, String, Option<&'static Builtin>), CliError> {
+    let (spec, at, base) = match (&a.model, &scen.model) {
+        (Some(m), _) => (m.clone(), "MODEL".to_owned(), None),
+        (None, Some(l)) => (l.value.clone(), l.at.clone(), Some(scen.dir())),
+        (None, None) => (Planar2R::NAME.to_owned(), "MODEL".to_owned(), None),
+    };
+    if let Some(b) = Builtin::by_name(&spec) {
+        return Ok((b.model()?, b.file.to_owned(), Some(b)));
+    }
+    let path = match base {
+        Some(dir) if Path::new(&spec).is_relative() => dir.join(&spec),
+        _ => PathBuf::from(&spec),
+    };
+    let shown = path.display().to_string();
+    if !path.is_file() {
+        return Err(CliError(format!(
+            "{at}: model `{spec}` is neither a built-in model ({}) nor a file (`{shown}` not found)",
+            Builtin::names()
+        )));
+    }
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError(format!("{at}: cannot read model file `{shown}`: {e}")))?;
+    let loaded =
+        Model::parse(&text, &shown).map_err(|e| CliError(e.to_string().trim_end().to_string()))?;
+    for w in &loaded.warnings {
+        eprintln!("{w}");
+    }
+    Ok((loaded.model, shown, Builtin::by_source(&text)))
+}
+
+/// Checks every setting and merges flags over the scenario.
+fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
+    let scen = match &a.scenario {
+        Some(p) => scenario::load(p)?,
+        None => Scenario::default(),
+    };
+    let (mut model, model_file, compiled) = resolve_model(a, &scen)?;
+    let compiled = compiled.filter(|_| !a.derive_at_runtime);
+    let n = model.joints.len();
+    if compiled.is_none() && n > MAX_DOF {
+        return Err(CliError(format!(
+            "{model_file}: {n} joints; models derived at run time may have 1 to {MAX_DOF} joints"
+        )));
+    }
+    // Parameters: the scenario's, then --set on top.
+    for (name, l) in &scen.set {
+        model
+            .set_parameter(name, l.value)
+            .map_err(|e| CliError(format!("{}: {e}", l.at)))?;
+    }
+    let mut cli_set: Vec<(String, f64)> = settings(&a.set)?.into_iter().collect();
+    cli_set.sort_by(|x, y| x.0.cmp(&y.0));
+    for (name, v) in cli_set {
+        model
+            .set_parameter(&name, v)
+            .map_err(|e| CliError(format!("--set {name}: {e}")))?;
+    }
+    let integrator = match pick(a.integrator.clone(), "--integrator", &scen.integrator) {
+        Some((name, at)) => name
+            .parse::<IntegratorKind>()
+            .map_err(|e| CliError(format!("{at}: {e}")))?,
+        None => IntegratorKind::LectureEuler,
+    };
+    let dt = positive(num(&a.dt, "--dt", &scen.dt, DEFAULT_DT)?)?;
+    let duration = positive(num(
+        &a.duration,
+        "--duration",
+        &scen.duration,
+        DEFAULT_DURATION,
+    )?)?;
+    let q0 = joint_values(&a.q0, "--q0", &scen.q0, n)?;
+    let qd0 = joint_values(&a.qd0, "--qd0", &scen.qd0, n)?;
+    let (tau, tau_at) = if !a.tau.is_empty() {
+        (a.tau.clone(), "--tau".to_owned())
+    } else if let Some(l) = &scen.tau {
+        (l.value.clone(), l.at.clone())
+    } else {
+        (vec!["0".to_owned(); n], "--tau".to_owned())
+    };
+    if tau.len() != n {
+        let how = if tau_at == "--tau" {
+            " (one --tau per joint)"
+        } else {
+            " (one per joint)"
+        };
+        return Err(CliError(format!(
+            "{tau_at}: expected {n} torque expressions{how}, got {}",
+            tau.len()
+        )));
+    }
+    let scale = positive(num(
+        &a.friction_scale,
+        "--friction-scale",
+        &scen.friction_scale,
+        DEFAULT_FRICTION_SCALE,
+    )?)?;
+    let friction = match pick(a.friction.clone(), "--friction", &scen.friction) {
+        None => FrictionModel::Exact,
+        Some((law, _)) if law == "exact" => FrictionModel::Exact,
+        Some((law, _)) if law == "smooth" => FrictionModel::Smooth {
+            velocity_scale: scale,
+        },
+        Some((law, at)) => {
+            return Err(CliError(format!(
+                "{at}: unknown friction law `{law}`; valid: exact, smooth"
+            )));
+        }
+    };
+    let rtol = positive(num(&a.rtol, "--rtol", &scen.rtol, 1e-6)?)?;
+    let atol = positive(num(&a.atol, "--atol", &scen.atol, 1e-9)?)?;
+    let every = match pick(a.every, "--every", &scen.every) {
+        Some((0, at)) => return Err(CliError(format!("{at}: must be at least 1"))),
+        Some((k, _)) => k,
+        None => animate::DEFAULT_EVERY,
+    };
+    let rest_tol = positive(num(
+        &a.rest_tol,
+        "--rest-tol",
+        &scen.rest_tol,
+        DEFAULT_REST_TOL,
+    )?)?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(CliError(format!(
+            "--out: `{}` exists and is not a directory",
+            a.out.display()
+        )));
+    }
+    Ok(Plan {
+        model,
+        model_file,
+        compiled,
+        scenario: a.scenario.clone(),
+        description: scen.description.clone(),
+        integrator,
+        dt,
+        duration,
+        q0,
+        qd0,
+        tau_at,
+        tau,
+        friction,
+        rtol,
+        atol,
+        every,
+        rest_tol,
+        out: a.out.clone(),
+        plots: !a.no_plots,
+    })
+}
+
+/// The torque input: constants need no expression evaluation per step.
+enum Torque<const N: usize> {
+    Constant(SVector<f64, N>),
+    Expr(Box<ExprTorque<N>>),
+}
+
+impl<const N: usize> TorqueInput<N> for Torque<N> {
+    #[inline]
+    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        match self {
+            Torque::Constant(c) => *c,
+            Torque::Expr(e) => e.torque(t, q, qd),
+        }
+    }
+
+    #[inline]
+    fn try_torque(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, robot_sim::input::InputError> {
+        match self {
+            Torque::Constant(c) => Ok(*c),
+            Torque::Expr(e) => e.try_torque(t, q, qd),
+        }
+    }
+}
+
+/// The settings typed by the joint count: configuration checked, torques parsed.
+struct Prepared<const N: usize> {
+    config: SimConfig<N>,
+    input: Torque<N>,
+}
+
+fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
+    let v = |x: &[f64]| SVector::<f64, N>::from_fn(|i, _| x[i]);
+    let mut config = SimConfig::new(p.integrator, p.dt, p.duration, v(&p.q0), v(&p.qd0));
+    config.friction = p.friction;
+    config.rtol = p.rtol;
+    config.atol = p.atol;
+    config
+        .validate()
+        .map_err(|e| CliError(format!("invalid simulation settings: {e}")))?;
+    // Parsing checks every expression (syntax, variables, evaluation at t = 0).
+    let expr =
+        ExprTorque::<N>::parse(&p.tau).map_err(|e| CliError(format!("{}: {e}", p.tau_at)))?;
+    let constants: Option<Vec<f64>> = p.tau.iter().map(|t| t.trim().parse::<f64>().ok()).collect();
+    let input = match constants {
+        Some(c) if c.iter().all(|x| x.is_finite()) => Torque::Constant(v(&c)),
+        _ => Torque::Expr(Box::new(expr)),
+    };
+    Ok(Prepared { config, input })
+}
+
+/// Parameter values in a generated params struct's field order.
+fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; P], CliError> {
+    let mut out = [0.0; P];
+    for (o, name) in out.iter_mut().zip(names) {
+        *o = model
+            .parameter(name)
+            .ok_or_else(|| CliError(format!("built-in model lacks parameter `{name}`")))?
+            .value;
+    }
+    Ok(out)
+}
+
+/// Runs `simulate`.
+pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
+    let p = plan(a)?;
+    let n = p.model.joints.len();
+    let derived =
+        |e: robot_sim::runtime_model::RuntimeModelError| CliError(format!("{}: {e}", p.model_file));
+    macro_rules! runtime {
+        ($($k:literal)*) => {
+            match n {
+                $($k => {
+                    let prep = prepare::<$k>(&p)?;
+                    let arm = RuntimeModel::<$k>::new(&p.model).map_err(derived)?;
+                    execute(&arm, prep, &p, "derived at run time")
+                })*
+                _ => Err(CliError(format!("{}: {n} joints: at most {MAX_DOF} supported", p.model_file))),
+            }
+        };
+    }
+    match p.compiled.map(|b| b.name) {
+        Some(Planar2R::NAME) => {
+            let prep = prepare::<2>(&p)?;
+            let params = Planar2RParams::from_array(param_array(Planar2RParams::NAMES, &p.model)?);
+            execute(&Planar2R::new(params), prep, &p, "compiled in")
+        }
+        Some(Planar3R::NAME) => {
+            let prep = prepare::<3>(&p)?;
+            let params = Planar3RParams::from_array(param_array(Planar3RParams::NAMES, &p.model)?);
+            execute(&Planar3R::new(params), prep, &p, "compiled in")
+        }
+        _ => runtime!(1 2 3 4 5 6 7 8),
+    }
+}
+
+/// Progress on a terminal, shown only once a run has taken [`PROGRESS_DELAY`].
+struct Progress {
+    bar: Option<ProgressBar>,
+    start: Instant,
+    duration: f64,
+    /// Simulated time of the next update (updates every 0.2 % of the run).
+    next: Cell<f64>,
+    shown: Cell<bool>,
+}
+
+impl Progress {
+    fn new(duration: f64) -> Self {
+        let bar = std::io::stdout().is_terminal().then(|| {
+            let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
+            if let Ok(style) = ProgressStyle::with_template(
+                "simulating [{bar:40}] {percent:>3}% ({elapsed}, about {eta} left)",
+            ) {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar
+        });
+        Progress {
+            bar,
+            start: Instant::now(),
+            duration,
+            next: Cell::new(0.0),
+            shown: Cell::new(false),
+        }
+    }
+
+    /// Whether the bar is (now) on screen.
+    fn reveal(&self) -> bool {
+        let Some(bar) = &self.bar else { return false };
+        if !self.shown.get() && self.start.elapsed() >= PROGRESS_DELAY {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown.set(true);
+        }
+        self.shown.get()
+    }
+
+    #[inline]
+    fn at(&self, t: f64) {
+        if t < self.next.get() {
+            return;
+        }
+        self.next.set(t + self.duration / 500.0);
+        if let Some(bar) = self.bar.as_ref().filter(|_| self.reveal()) {
+            bar.set_position(((t / self.duration).clamp(0.0, 1.0) * 1000.0) as u64);
+        }
+    }
+
+    /// Switches to a spinner naming the file being written (when already on screen).
+    fn writing(&self, what: &str) {
+        if let Some(bar) = self.bar.as_ref().filter(|_| self.reveal()) {
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+                bar.set_style(style);
+            }
+            bar.set_message(format!("writing {what}"));
+            bar.enable_steady_tick(Duration::from_millis(100));
+        }
+    }
+
+    fn clear(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The torque input, reporting the simulated time it is asked at (every right-hand side
+/// evaluation asks it) to the progress bar: `simulate` itself has no progress hook.
+struct Reporting<'a, I> {
+    inner: &'a I,
+    progress: &'a Progress,
+}
+
+impl<const N: usize, I: TorqueInput<N>> TorqueInput<N> for Reporting<'_, I> {
+    #[inline]
+    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.progress.at(t);
+        self.inner.torque(t, q, qd)
+    }
+
+    #[inline]
+    fn try_torque(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, robot_sim::input::InputError> {
+        self.progress.at(t);
+        self.inner.try_torque(t, q, qd)
+    }
+}
+
+/// Where the arm came to rest: from `since` on, every joint stays within `tol` of its final
+/// position, for at least [`REST_SPAN`] (or the whole run, if shorter). Positions, not
+/// speeds: with exact Coulomb friction an explicit scheme never makes qd exactly zero, it
+/// chatters around it at a few 1e-2 rad/s while the arm visibly stands still.
+struct Rest<const N: usize> {
+    since: f64,
+    q: SVector<f64, N>,
+    /// Largest |qd_i| after `since` (the chatter).
+    max_speed: f64,
+}
+
+fn rest<const N: usize>(traj: &Trajectory<N>, tol: f64) -> Option<Rest<N>> {
+    let s = traj.samples();
+    let (first, last) = (s.first()?, s.last()?);
+    let off = |i: usize| (s[i].q - last.q).amax();
+    let mut k = s.len();
+    while k > 0 && off(k - 1) <= tol {
+        k -= 1;
+    }
+    let since = s.get(k)?.t;
+    let needed = REST_SPAN.min(last.t - first.t);
+    (last.t - since >= needed - 1e-9).then(|| Rest {
+        since,
+        q: last.q,
+        max_speed: s[k..].iter().map(|x| x.qd.amax()).fold(0.0, f64::max),
+    })
+}
+
+/// `[a, b]` with 3 decimals.
+fn fmt_vec<const N: usize>(v: &SVector<f64, N>) -> String {
+    let items: Vec<String> = v
+        .iter()
+        .map(|x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { *x }))
+        .collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// "rad", "m", or "rad|m" for the joint positions of the model.
+fn units(model: &Model) -> (&'static str, &'static str) {
+    let rev = model.joints.iter().any(|j| j.kind == JointKind::Revolute);
+    let pri = model.joints.iter().any(|j| j.kind == JointKind::Prismatic);
+    match (rev, pri) {
+        (true, true) => ("rad|m", "rad/s|m/s"),
+        (false, true) => ("m", "m/s"),
+        _ => ("rad", "rad/s"),
+    }
+}
+
+/// Writes `text` to `path` atomically (temporary file in the same directory, rename).
+fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
+}
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    CliError(format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// The points to draw per sample: the base origin, then every link frame's origin.
+fn arm_points<const N: usize, D: Dynamics<N>>(arm: &D, traj: &Trajectory<N>) -> Vec<Vec<[f64; 3]>> {
+    traj.samples()
+        .iter()
+        .map(|s| {
+            let mut pts = Vec::with_capacity(N + 1);
+            pts.push([0.0; 3]);
+            pts.extend(arm.joint_positions(&s.q).iter().map(|p| [p.x, p.y, p.z]));
+            pts
+        })
+        .collect()
+}
+
+/// The arm's reach in the drawing plane: the sum over links of each link's longest
+/// drawn length over the run. For revolute joints that is the sum of the link lengths
+/// (the lecture's a1 + a2); a prismatic joint counts with its largest extension.
+fn reach(frames: &[Vec<[f64; 2]>]) -> f64 {
+    let links = frames.first().map_or(0, |f| f.len().saturating_sub(1));
+    let r: f64 = (0..links)
+        .map(|i| {
+            frames
+                .iter()
+                .map(|f| (f[i + 1][0] - f[i][0]).hypot(f[i + 1][1] - f[i][1]))
+                .fold(0.0, f64::max)
+        })
+        .sum();
+    if r.is_finite() && r > 0.0 { r } else { 1.0 }
+}
+
+/// Runs the simulation on `arm`, then writes the outputs and prints the summary.
+fn execute<const N: usize, D: Dynamics<N>>(
+    arm: &D,
+    prep: Prepared<N>,
+    p: &Plan,
+    path: &str,
+) -> Result<(), CliError> {
+    let name = p.model.name.clone();
+    say!("model: {name} ({path}), {}", p.model_file);
+    if let Some(d) = &p.description {
+        say!("scenario: {d}");
+    }
+    let progress = Progress::new(p.duration);
+    let started = Instant::now();
+    let input = Reporting {
+        inner: &prep.input,
+        progress: &progress,
+    };
+    let result = simulate(arm, &input, &prep.config);
+    let elapsed = started.elapsed();
+    progress.clear();
+    let traj = match result {
+        Ok(t) => t,
+        Err(e) => {
+            // A failure of the run itself, not of the input: exit code 1 (main maps
+            // CliError to 2), and nothing written.
+            eprintln!("robot-sim: error: {e}");
+            if let Some(t) = e.trajectory() {
+                eprintln!(
+                    "robot-sim: {} samples computed before the failure; nothing written to `{}`",
+                    t.len(),
+                    p.out.display()
+                );
+            }
+            std::process::exit(1);
+        }
+    };
+    let (qu, qdu) = units(&p.model);
+    let stats = traj.stats();
+    let first = traj.samples().first().copied();
+    let Some((first, last)) = first.zip(traj.last().copied()) else {
+        return Err(CliError("the run produced no samples".into()));
+    };
+    let e0 = first.total_energy();
+    let max_dev = traj
+        .total_energy_series()
+        .iter()
+        .map(|e| (e - e0).abs())
+        .fold(0.0, f64::max);
+    let drift = last.total_energy() - e0;
+    let rest = rest(&traj, p.rest_tol);
+
+    // Outputs.
+    let out = &p.out;
+    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    let mut written = Vec::new();
+    let csv = out.join("trajectory.csv");
+    traj.write_csv(&csv).map_err(|e| io_error(&csv, e))?;
+    written.push("trajectory.csv".to_owned());
+    let mut gif_info = Value::Null;
+    if p.plots {
+        let times = traj.times();
+        let sub = format!("{}, dt = {} s", p.integrator, p.dt);
+        progress.writing("joints.png");
+        let series: Vec<Vec<f64>> = (0..N).map(|i| traj.joint_series(i)).collect();
+        let labels: Vec<String> = p
+            .model
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let default = format!("q{}", i + 1);
+                match j.kind {
+                    JointKind::Revolute if j.name == default => format!("θ{}", i + 1),
+                    JointKind::Prismatic if j.name == default => format!("d{}", i + 1),
+                    _ => j.name.clone(),
+                }
+            })
+            .collect();
+        let joints: Vec<plot::Joint<'_>> = p
+            .model
+            .joints
+            .iter()
+            .zip(labels.iter().zip(&series))
+            .map(|(j, (l, s))| match j.kind {
+                JointKind::Revolute => plot::Joint::revolute(l, s),
+                JointKind::Prismatic => plot::Joint::prismatic(l, s),
+            })
+            .collect();
+        let path = out.join("joints.png");
+        plot::joints_plot(
+            &path,
+            &format!("{name}: joint positions ({sub})"),
+            &times,
+            &joints,
+        )
+        .map_err(|e| CliError(e.to_string()))?;
+        written.push("joints.png".to_owned());
+
+        progress.writing("energy.png");
+        let path = out.join("energy.png");
+        plot::energy_plot(
+            &path,
+            &format!("{name}: energy ({sub})"),
+            &times,
+            &traj.kinetic_energy_series(),
+            &traj.potential_energy_series(),
+        )
+        .map_err(|e| CliError(e.to_string()))?;
+        written.push("energy.png".to_owned());
+
+        progress.writing("arm.gif");
+        let (plane, frames) = animate::project_planar(&arm_points(arm, &traj));
+        let every = p.every.max(traj.len().div_ceil(MAX_FRAMES));
+        let title = format!("{name} ({})", p.integrator);
+        let mut anim = Animation::new(&title, &frames, &times, reach(&frames));
+        anim.every = every;
+        anim.axis_labels = plane.axis_labels();
+        let path = out.join("arm.gif");
+        let g = animate::write_gif(&path, &anim).map_err(|e| CliError(e.to_string()))?;
+        gif_info = json!({
+            "frames": g.frames, "every": every, "width": g.width, "height": g.height,
+            "bytes": g.bytes, "reach": anim.reach, "plane": format!("{plane:?}"),
+        });
+        written.push(format!(
+            "arm.gif ({} frames, {:.2} MB)",
+            g.frames,
+            g.bytes as f64 / 1e6
+        ));
+        progress.clear();
+    }
+    let params: serde_json::Map<String, Value> = p
+        .model
+        .parameters
+        .iter()
+        .map(|x| (x.name.clone(), json!(x.value)))
+        .collect();
+    let summary = json!({
+        "model": name,
+        "model_file": p.model_file,
+        "dynamics": path,
+        "scenario": p.scenario.as_ref().map(|s| s.display().to_string()),
+        "description": p.description,
+        "joints": p.model.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+        "parameters": params,
+        "integrator": p.integrator.name(),
+        "friction": match p.friction {
+            FrictionModel::Exact => json!("exact"),
+            FrictionModel::Smooth { velocity_scale } => json!({ "smooth": velocity_scale }),
+        },
+        "dt": p.dt,
+        "duration": p.duration,
+        "steps": prep.config.steps(),
+        "samples": traj.len(),
+        "stats": {
+            "accepted_steps": stats.accepted_steps,
+            "rejected_steps": stats.rejected_steps,
+            "function_evaluations": stats.function_evaluations,
+        },
+        "rtol": p.integrator.is_adaptive().then_some(p.rtol),
+        "atol": p.integrator.is_adaptive().then_some(p.atol),
+        "tau": p.tau,
+        "q0": p.q0,
+        "qd0": p.qd0,
+        "final": { "t": last.t, "q": last.q.as_slice(), "qd": last.qd.as_slice() },
+        "energy": {
+            "initial": e0,
+            "final": last.total_energy(),
+            "drift": drift,
+            "max_abs_deviation": max_dev,
+        },
+        "rest": match &rest {
+            Some(r) => json!({
+                "at_rest": true, "q": r.q.as_slice(), "since_t": r.since,
+                "max_abs_qd_since": r.max_speed, "tolerance": p.rest_tol, "min_span": REST_SPAN,
+            }),
+            None => json!({ "at_rest": false, "tolerance": p.rest_tol, "min_span": REST_SPAN }),
+        },
+        "gif": gif_info,
+        "outputs": written.iter().map(|w| w.split(' ').next().unwrap_or(w)).chain(["summary.json"]).collect::<Vec<_>>(),
+    });
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError(e.to_string()))? + "\n";
+    write_atomically(&path, &text).map_err(|e| io_error(&path, e))?;
+    written.push("summary.json".to_owned());
+
+    say!(
+        "run: {}, dt = {} s, {} s: {} steps, {} samples in {:.1} ms",
+        p.integrator,
+        p.dt,
+        p.duration,
+        stats.accepted_steps,
+        traj.len(),
+        elapsed.as_secs_f64() * 1e3
+    );
+    say!(
+        "final state at t = {:.3} s: q = {} {qu}, qd = {} {qdu}",
+        last.t,
+        fmt_vec(&last.q),
+        fmt_vec(&last.qd)
+    );
+    say!(
+        "energy: E0 = {e0:.4} J, E(end) = {:.4} J (drift {drift:.4} J, max |E - E0| = {max_dev:.4} J)",
+        last.total_energy()
+    );
+    match &rest {
+        Some(r) => say!(
+            "came to rest at q = {} {qu} (within {:e} from t = {:.2} s)",
+            fmt_vec(&r.q),
+            p.rest_tol,
+            r.since
+        ),
+        None => say!(
+            "still moving at the end (max |qd| = {:.3} {qdu})",
+            last.qd.amax()
+        ),
+    }
+    let dir = out.display().to_string();
+    say!("wrote to {dir}/: {}", written.join(", "));
+    Ok(())
+}

@@ -1,0 +1,351 @@
+//! Arms whose model file is read at run time: the equations are derived when the program
+//! runs and evaluated through interpreted [`Tape`]s instead of generated code.
+//!
+//! The tapes come from the same SSA programs the `#[model]` macro turns into Rust
+//! ([`robot_symbolic::codegen::program_for`]), so a run-time model computes the same
+//! floating-point operations as the compiled one and gives the same trajectories.
+//!
+//! ```
+//! use robot_sim::{Dynamics, runtime_model::RuntimeModel};
+//! use robot_sim::nalgebra::SVector;
+//! use robot_sim::symbolic::model::Model;
+//!
+//! let src = include_str!("../models/planar_2r.toml");
+//! let model = Model::parse(src, "planar_2r.toml").unwrap().model;
+//! let mut arm = RuntimeModel::<2>::new(&model)?;
+//! let g = arm.gravity(&SVector::zeros());
+//! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
+//! arm.set_parameter("g", 0.0)?;
+//! assert_eq!(arm.gravity(&SVector::zeros()), SVector::zeros());
+//! # Ok::<(), robot_sim::runtime_model::RuntimeModelError>(())
+//! ```
+
+use std::cell::RefCell;
+
+use nalgebra::{SMatrix, SVector, Vector3};
+use robot_symbolic::codegen::{Program, Tape, program_for};
+use robot_symbolic::model::Model;
+use robot_symbolic::{Equations, Method, ParamMode};
+
+use crate::{Dynamics, Terms};
+
+/// Largest number of joints the command line dispatches run-time models to (`N` is a
+/// compile-time constant, so each count is a separate instantiation).
+pub const MAX_DOF: usize = 8;
+
+/// Why a run-time model could not be built or changed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RuntimeModelError {
+    /// The model has another number of joints than the `RuntimeModel<N>` asked for.
+    #[error("model `{model}` has {got} joints, not {expected}")]
+    WrongDof {
+        /// The model's name.
+        model: String,
+        /// `N`.
+        expected: usize,
+        /// The model's joint count.
+        got: usize,
+    },
+    /// The symbolic derivation failed.
+    #[error("model `{model}`: {message}")]
+    Derivation {
+        /// The model's name.
+        model: String,
+        /// The derivation's error.
+        message: String,
+    },
+    /// A parameter name the model does not have, or a non-finite value.
+    #[error("{0}")]
+    Parameter(String),
+}
+
+/// One compiled program with its own buffers (interior mutability: the `Dynamics`
+/// methods take `&self`, and the buffers are reused so that no call allocates).
+#[derive(Debug, Clone)]
+struct Kernel {
+    tape: Tape,
+    /// Input index of each tape parameter in the model's parameter list.
+    param_index: Vec<usize>,
+    buffers: RefCell<Buffers>,
+}
+
+#[derive(Debug, Clone)]
+struct Buffers {
+    scratch: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl Kernel {
+    fn new(program: &Program, names: &[String]) -> Result<Self, RuntimeModelError> {
+        let tape = program.tape();
+        let param_index = tape
+            .params()
+            .iter()
+            .map(|p| {
+                names.iter().position(|n| n == p).ok_or_else(|| {
+                    RuntimeModelError::Parameter(format!(
+                        "the equations use unknown parameter `{p}`"
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let buffers = RefCell::new(Buffers {
+            scratch: vec![0.0; tape.scratch_len()],
+            out: vec![0.0; tape.output_len()],
+        });
+        Ok(Kernel {
+            tape,
+            param_index,
+            buffers,
+        })
+    }
+
+    /// Recomputes the parameter-only prefix of the tape (once per parameter change).
+    fn set_params(&mut self, values: &[f64]) {
+        let params: Vec<f64> = self.param_index.iter().map(|&i| values[i]).collect();
+        let b = self.buffers.get_mut();
+        self.tape.eval_params(&params, &mut b.scratch);
+    }
+
+    /// Evaluates the tape at a state and hands its outputs to `read`.
+    #[inline]
+    fn eval<const N: usize, R>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        read: impl FnOnce(&[f64]) -> R,
+    ) -> R {
+        let mut guard = self.buffers.borrow_mut();
+        let Buffers { scratch, out } = &mut *guard;
+        self.tape
+            .eval_state(q.as_slice(), qd.as_slice(), out, scratch);
+        read(out)
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Kernels {
+    mass_matrix: Kernel,
+    other_effects: Kernel,
+    coriolis_matrix: Kernel,
+    gravity: Kernel,
+    friction: Kernel,
+    friction_coefficients: Kernel,
+    terms: Kernel,
+    kinetic_energy: Kernel,
+    potential_energy: Kernel,
+    joint_positions: Kernel,
+}
+
+impl Kernels {
+    fn all_mut(&mut self) -> [&mut Kernel; 10] {
+        [
+            &mut self.mass_matrix,
+            &mut self.other_effects,
+            &mut self.coriolis_matrix,
+            &mut self.gravity,
+            &mut self.friction,
+            &mut self.friction_coefficients,
+            &mut self.terms,
+            &mut self.kinetic_energy,
+            &mut self.potential_energy,
+            &mut self.joint_positions,
+        ]
+    }
+}
+
+/// An `N`-joint arm derived from a model file at run time, implementing [`Dynamics`]
+/// through interpreted tapes.
+///
+/// Not `Sync` (each tape keeps its scratch buffer in a `RefCell`); clone it per thread.
+#[derive(Debug, Clone)]
+pub struct RuntimeModel<const N: usize> {
+    name: String,
+    joint_names: Vec<String>,
+    param_names: Vec<String>,
+    param_values: Vec<f64>,
+    kernels: Kernels,
+    /// Viscous and Coulomb coefficients: parameters only, so computed once.
+    coefficients: (SVector<f64, N>, SVector<f64, N>),
+}
+
+impl<const N: usize> RuntimeModel<N> {
+    /// Derives the equations of `model` (symbolic parameters, Newton-Euler) and compiles
+    /// them into tapes; the parameters take the model's current values.
+    pub fn new(model: &Model) -> Result<Self, RuntimeModelError> {
+        if model.joints.len() != N {
+            return Err(RuntimeModelError::WrongDof {
+                model: model.name.clone(),
+                expected: N,
+                got: model.joints.len(),
+            });
+        }
+        let eq =
+            Equations::derive(model, &ParamMode::Symbolic, Method::NewtonEuler).map_err(|e| {
+                RuntimeModelError::Derivation {
+                    model: model.name.clone(),
+                    message: e.to_string(),
+                }
+            })?;
+        Self::from_equations(model, &eq)
+    }
+
+    /// Compiles equations already derived from `model` with [`ParamMode::Symbolic`].
+    pub fn from_equations(model: &Model, eq: &Equations) -> Result<Self, RuntimeModelError> {
+        if eq.dof() != N {
+            return Err(RuntimeModelError::WrongDof {
+                model: model.name.clone(),
+                expected: N,
+                got: eq.dof(),
+            });
+        }
+        let names: Vec<String> = model.parameters.iter().map(|p| p.name.clone()).collect();
+        let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
+        let ps = program_for(eq);
+        let k = |p: &Program| Kernel::new(p, &names);
+        let kernels = Kernels {
+            mass_matrix: k(&ps.mass_matrix)?,
+            other_effects: k(&ps.other_effects)?,
+            coriolis_matrix: k(&ps.coriolis_matrix)?,
+            gravity: k(&ps.gravity)?,
+            friction: k(&ps.friction)?,
+            friction_coefficients: k(&ps.friction_coefficients)?,
+            terms: k(&ps.terms)?,
+            kinetic_energy: k(&ps.kinetic_energy)?,
+            potential_energy: k(&ps.potential_energy)?,
+            joint_positions: k(&ps.joint_positions)?,
+        };
+        let mut arm = RuntimeModel {
+            name: model.name.clone(),
+            joint_names: eq.symbols.joints.iter().map(|j| j.name.clone()).collect(),
+            param_names: names,
+            param_values: values,
+            kernels,
+            coefficients: (SVector::zeros(), SVector::zeros()),
+        };
+        arm.refresh();
+        Ok(arm)
+    }
+
+    /// The parameters (name, value), in the model file's order.
+    pub fn parameters(&self) -> impl Iterator<Item = (&str, f64)> + '_ {
+        self.param_names
+            .iter()
+            .map(String::as_str)
+            .zip(self.param_values.iter().copied())
+    }
+
+    /// The current value of a parameter.
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        let i = self.param_names.iter().position(|n| n == name)?;
+        Some(self.param_values[i])
+    }
+
+    /// Changes a parameter (no re-derivation: only the tapes' parameter prefix is rerun).
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), RuntimeModelError> {
+        if !value.is_finite() {
+            return Err(RuntimeModelError::Parameter(format!(
+                "parameter `{name}`: {value} is not a finite number"
+            )));
+        }
+        let Some(i) = self.param_names.iter().position(|n| n == name) else {
+            return Err(RuntimeModelError::Parameter(format!(
+                "unknown parameter `{name}`; the model has: {}",
+                self.param_names.join(", ")
+            )));
+        };
+        self.param_values[i] = value;
+        self.refresh();
+        Ok(())
+    }
+
+    fn refresh(&mut self) {
+        let values = self.param_values.clone();
+        for k in self.kernels.all_mut() {
+            k.set_params(&values);
+        }
+        let zero = SVector::<f64, N>::zeros();
+        self.coefficients = self.kernels.friction_coefficients.eval(&zero, &zero, |o| {
+            (
+                SVector::from_fn(|i, _| o[i]),
+                SVector::from_fn(|i, _| o[N + i]),
+            )
+        });
+    }
+}
+
+fn matrix<const N: usize>(o: &[f64]) -> SMatrix<f64, N, N> {
+    SMatrix::from_fn(|i, j| o[i * N + j])
+}
+
+fn vector<const N: usize>(o: &[f64]) -> SVector<f64, N> {
+    SVector::from_fn(|i, _| o[i])
+}
+
+impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
+    fn model_name(&self) -> &str {
+        &self.name
+    }
+
+    fn joint_names(&self) -> [&str; N] {
+        std::array::from_fn(|i| self.joint_names[i].as_str())
+    }
+
+    fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        self.kernels
+            .mass_matrix
+            .eval(q, &SVector::zeros(), matrix::<N>)
+    }
+
+    fn other_effects(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.kernels.other_effects.eval(q, qd, vector::<N>)
+    }
+
+    fn coriolis_matrix(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        self.kernels.coriolis_matrix.eval(q, qd, matrix::<N>)
+    }
+
+    fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        self.kernels.gravity.eval(q, &SVector::zeros(), vector::<N>)
+    }
+
+    fn friction_coefficients(&self) -> (SVector<f64, N>, SVector<f64, N>) {
+        self.coefficients
+    }
+
+    fn friction(&self, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.kernels
+            .friction
+            .eval(&SVector::zeros(), qd, vector::<N>)
+    }
+
+    fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
+        self.kernels.kinetic_energy.eval(q, qd, |o| o[0])
+    }
+
+    fn potential_energy(&self, q: &SVector<f64, N>) -> f64 {
+        self.kernels
+            .potential_energy
+            .eval(q, &SVector::zeros(), |o| o[0])
+    }
+
+    fn joint_positions(&self, q: &SVector<f64, N>) -> [Vector3<f64>; N] {
+        self.kernels
+            .joint_positions
+            .eval(q, &SVector::zeros(), |o| {
+                std::array::from_fn(|i| Vector3::new(o[3 * i], o[3 * i + 1], o[3 * i + 2]))
+            })
+    }
+
+    fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Terms<N> {
+        self.kernels.terms.eval(q, qd, |o| {
+            let nn = N * N;
+            Terms {
+                mass_matrix: matrix::<N>(o),
+                other_effects: vector::<N>(&o[nn..]),
+                gravity: vector::<N>(&o[nn + N..]),
+                friction: vector::<N>(&o[nn + 2 * N..]),
+            }
+        })
+    }
+}
