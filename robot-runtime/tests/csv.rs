@@ -36,7 +36,7 @@ fn scratch_dir(name: &str) -> PathBuf {
 fn csv_has_the_documented_header_and_round_trips() {
     let traj = sample_run();
     assert_eq!(traj.model_name(), "planar_2r");
-    assert_eq!(traj.joint_names(), ["theta1", "theta2"]);
+    assert_eq!(traj.joint_names(), ["q1", "q2"]);
     assert_eq!(traj.integrator(), IntegratorKind::Rk4);
     let csv = traj.to_csv_string();
     let mut lines = csv.lines();

@@ -218,3 +218,34 @@ fn step_and_sine_inputs_move_the_arm_through_coupling() {
     assert!(q1_max > 1e-3, "{q1_max}");
     assert_eq!(traj.torque_series(1)[100], 0.5 * 1.0_f64.sin());
 }
+
+#[test]
+fn generated_arm_runs_like_the_hand_written_equations() {
+    // The whole 12 s gravity-and-friction run: the macro-generated arm against (5)-(8)
+    // typed in by hand.
+    let p = Params {
+        c1: 0.5,
+        c2: 0.5,
+        ..Params::default()
+    };
+    let generated = run(&Planar2R::new(p), &ZeroTorque);
+    let by_hand = simulate(
+        &common::HandWritten2R::new(p),
+        &ZeroTorque,
+        &lecture_config(),
+    )
+    .expect("lecture run");
+    assert_eq!(generated.len(), by_hand.len());
+    for (a, b) in generated.samples().iter().zip(by_hand.samples()) {
+        for i in 0..2 {
+            assert!(
+                (a.q[i] - b.q[i]).abs() < 1e-12,
+                "t = {}: q{} {} vs {}",
+                a.t,
+                i + 1,
+                a.q[i],
+                b.q[i]
+            );
+        }
+    }
+}
