@@ -17,5 +17,5 @@ pub use dynamics::{Dynamics, Terms, sign};
 pub use forward::{DynamicsError, FrictionModel, forward_dynamics};
 pub use input::{ConstantTorque, ExprTorque, TorqueInput, ZeroTorque};
 pub use integrate::{IntegratorKind, SimConfig, SimError, simulate};
-pub use trajectory::{Sample, Trajectory};
 pub use nalgebra;
+pub use trajectory::{Sample, Trajectory};
