@@ -16,7 +16,7 @@
 //! let g = arm.gravity(&SVector::zeros());
 //! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
 //! arm.set_parameter("g", 0.0)?;
-//! assert_eq!(arm.gravity(&SVector::zeros()), SVector::zeros());
+//! assert_eq!(arm.gravity(&SVector::zeros()), SVector::<f64, 2>::zeros());
 //! # Ok::<(), robot_sim::runtime_model::RuntimeModelError>(())
 //! ```
 

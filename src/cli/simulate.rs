@@ -25,7 +25,7 @@ use robot_sim::{
 };
 use robot_symbolic::model::{JointKind, Model};
 use serde_json::{Value, json};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -51,6 +51,8 @@ const REST_SPAN: f64 = 1.0;
 const DEFAULT_FRICTION_SCALE: f64 = 1e-2;
 /// The GIF's frame stride is raised so that it has at most this many frames (a few MB).
 const MAX_FRAMES: usize = 600;
+/// Longest end-effector trace (in samples) the animation draws at full resolution.
+const MAX_TRACE: usize = 12_000;
 /// Runs shorter than this show no progress bar.
 const PROGRESS_DELAY: Duration = Duration::from_secs(1);
 
@@ -462,9 +464,11 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     }
 }
 
-/// Progress on a terminal, shown only once a run has taken [`PROGRESS_DELAY`].
+/// Progress on a terminal, shown only once a run has taken [`PROGRESS_DELAY`]: a bar while
+/// simulating, then a spinner naming the file being written.
 struct Progress {
     bar: Option<ProgressBar>,
+    spinner: RefCell<Option<ProgressBar>>,
     start: Instant,
     duration: f64,
     /// Simulated time of the next update (updates every 0.2 % of the run).
@@ -485,6 +489,7 @@ impl Progress {
         });
         Progress {
             bar,
+            spinner: RefCell::new(None),
             start: Instant::now(),
             duration,
             next: Cell::new(0.0),
@@ -492,7 +497,7 @@ impl Progress {
         }
     }
 
-    /// Whether the bar is (now) on screen.
+    /// Whether progress is (now) on screen.
     fn reveal(&self) -> bool {
         let Some(bar) = &self.bar else { return false };
         if !self.shown.get() && self.start.elapsed() >= PROGRESS_DELAY {
@@ -513,20 +518,34 @@ impl Progress {
         }
     }
 
-    /// Switches to a spinner naming the file being written (when already on screen).
-    fn writing(&self, what: &str) {
-        if let Some(bar) = self.bar.as_ref().filter(|_| self.reveal()) {
-            if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
-                bar.set_style(style);
-            }
-            bar.set_message(format!("writing {what}"));
-            bar.enable_steady_tick(Duration::from_millis(100));
+    /// The simulation is done: removes its bar.
+    fn done(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
         }
     }
 
+    /// Shows (once the whole command has taken long enough) which file is being written.
+    fn writing(&self, what: &str) {
+        if !self.reveal() {
+            return;
+        }
+        let mut spinner = self.spinner.borrow_mut();
+        let s = spinner.get_or_insert_with(|| {
+            let s = ProgressBar::new_spinner();
+            if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+                s.set_style(style);
+            }
+            s.enable_steady_tick(Duration::from_millis(100));
+            s
+        });
+        s.set_message(format!("writing {what}"));
+    }
+
     fn clear(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
+        self.done();
+        if let Some(s) = self.spinner.borrow_mut().take() {
+            s.finish_and_clear();
         }
     }
 }
@@ -619,10 +638,16 @@ fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError(format!("cannot write `{}`: {e}", path.display()))
 }
 
-/// The points to draw per sample: the base origin, then every link frame's origin.
-fn arm_points<const N: usize, D: Dynamics<N>>(arm: &D, traj: &Trajectory<N>) -> Vec<Vec<[f64; 3]>> {
+/// The points to draw at every `stride`-th sample: the base origin, then every link
+/// frame's origin.
+fn arm_points<const N: usize, D: Dynamics<N>>(
+    arm: &D,
+    traj: &Trajectory<N>,
+    stride: usize,
+) -> Vec<Vec<[f64; 3]>> {
     traj.samples()
         .iter()
+        .step_by(stride)
         .map(|s| {
             let mut pts = Vec::with_capacity(N + 1);
             pts.push([0.0; 3]);
@@ -668,7 +693,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
     };
     let result = simulate(arm, &input, &prep.config);
     let elapsed = started.elapsed();
-    progress.clear();
+    progress.done();
     let traj = match result {
         Ok(t) => t,
         Err(e) => {
@@ -760,16 +785,23 @@ fn execute<const N: usize, D: Dynamics<N>>(
         written.push("energy.png".to_owned());
 
         progress.writing("arm.gif");
-        let (plane, frames) = animate::project_planar(&arm_points(arm, &traj));
-        let every = p.every.max(traj.len().div_ceil(MAX_FRAMES));
+        // Each frame redraws the trace through all samples before it: on long runs the
+        // animation gets every `stride`-th sample only (stride 1 up to MAX_TRACE samples).
+        let stride = traj.len().div_ceil(MAX_TRACE).max(1);
+        let (plane, frames) = animate::project_planar(&arm_points(arm, &traj, stride));
+        let gif_times: Vec<f64> = times.iter().step_by(stride).copied().collect();
+        let every = p
+            .every
+            .div_ceil(stride)
+            .max(frames.len().div_ceil(MAX_FRAMES));
         let title = format!("{name} ({})", p.integrator);
-        let mut anim = Animation::new(&title, &frames, &times, reach(&frames));
+        let mut anim = Animation::new(&title, &frames, &gif_times, reach(&frames));
         anim.every = every;
         anim.axis_labels = plane.axis_labels();
         let path = out.join("arm.gif");
         let g = animate::write_gif(&path, &anim).map_err(|e| CliError(e.to_string()))?;
         gif_info = json!({
-            "frames": g.frames, "every": every, "width": g.width, "height": g.height,
+            "frames": g.frames, "every": every * stride, "width": g.width, "height": g.height,
             "bytes": g.bytes, "reach": anim.reach, "plane": format!("{plane:?}"),
         });
         written.push(format!(
