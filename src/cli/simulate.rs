@@ -431,6 +431,31 @@ fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; 
     Ok(out)
 }
 
+/// How the dynamics are evaluated, as printed and in summary.json.
+const COMPILED: &str = "compiled in";
+const RUNTIME: &str = "derived at run time";
+
+/// The first lines of output, before any (possibly long) derivation.
+fn announce(p: &Plan, path: &str) {
+    say!("model: {} ({path}), {}", p.model.name, p.model_file);
+    if let Some(d) = &p.description {
+        say!("scenario: {d}");
+    }
+}
+
+/// A spinner while the equations are derived (large arms take seconds), on a terminal.
+fn deriving_spinner() -> Option<ProgressBar> {
+    std::io::stdout().is_terminal().then(|| {
+        let s = ProgressBar::new_spinner();
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+            s.set_style(style);
+        }
+        s.set_message("deriving the equations of motion");
+        s.enable_steady_tick(Duration::from_millis(100));
+        s
+    })
+}
+
 /// Runs `simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let p = plan(a)?;
@@ -442,8 +467,19 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
             match n {
                 $($k => {
                     let prep = prepare::<$k>(&p)?;
-                    let arm = RuntimeModel::<$k>::new(&p.model).map_err(derived)?;
-                    execute(&arm, prep, &p, "derived at run time")
+                    announce(&p, RUNTIME);
+                    let t0 = Instant::now();
+                    let spinner = deriving_spinner();
+                    let arm = RuntimeModel::<$k>::new(&p.model);
+                    if let Some(s) = spinner {
+                        s.finish_and_clear();
+                    }
+                    let arm = arm.map_err(derived)?;
+                    say!(
+                        "equations derived and compiled to tapes in {:.0} ms",
+                        t0.elapsed().as_secs_f64() * 1e3
+                    );
+                    execute(&arm, prep, &p, RUNTIME)
                 })*
                 _ => Err(CliError(format!("{}: {n} joints: at most {MAX_DOF} supported", p.model_file))),
             }
@@ -453,12 +489,14 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         Some(Planar2R::NAME) => {
             let prep = prepare::<2>(&p)?;
             let params = Planar2RParams::from_array(param_array(Planar2RParams::NAMES, &p.model)?);
-            execute(&Planar2R::new(params), prep, &p, "compiled in")
+            announce(&p, COMPILED);
+            execute(&Planar2R::new(params), prep, &p, COMPILED)
         }
         Some(Planar3R::NAME) => {
             let prep = prepare::<3>(&p)?;
             let params = Planar3RParams::from_array(param_array(Planar3RParams::NAMES, &p.model)?);
-            execute(&Planar3R::new(params), prep, &p, "compiled in")
+            announce(&p, COMPILED);
+            execute(&Planar3R::new(params), prep, &p, COMPILED)
         }
         _ => runtime!(1 2 3 4 5 6 7 8),
     }
@@ -681,10 +719,6 @@ fn execute<const N: usize, D: Dynamics<N>>(
     path: &str,
 ) -> Result<(), CliError> {
     let name = p.model.name.clone();
-    say!("model: {name} ({path}), {}", p.model_file);
-    if let Some(d) = &p.description {
-        say!("scenario: {d}");
-    }
     let progress = Progress::new(p.duration);
     let started = Instant::now();
     let input = Reporting {
