@@ -24,7 +24,11 @@ pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
     let bad = |why: String| CliError(format!("{what}: `{text}` is not a number ({why})"));
     let e = PExpr::parse(text.trim()).map_err(|e| bad(e.to_string()))?;
     let v = e.eval(&|_| None).map_err(bad)?;
-    if v.is_finite() { Ok(v) } else { Err(bad("not finite".into())) }
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad("not finite".into()))
+    }
 }
 
 /// Parses a comma-separated list of exactly `n` numbers (`--q -0.5,1.2`).
@@ -36,7 +40,11 @@ pub fn list(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
             items.len()
         )));
     }
-    items.iter().enumerate().map(|(i, t)| number(t, &format!("{what}[{}]", i + 1))).collect()
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, t)| number(t, &format!("{what}[{}]", i + 1)))
+        .collect()
 }
 
 /// Parses `--set name=value` arguments (validated against the model later).
@@ -44,7 +52,9 @@ pub fn settings(items: &[String]) -> Result<HashMap<String, f64>, CliError> {
     let mut out = HashMap::new();
     for item in items {
         let Some((name, value)) = item.split_once('=') else {
-            return Err(CliError(format!("--set `{item}`: expected name=value, e.g. --set m1=3")));
+            return Err(CliError(format!(
+                "--set `{item}`: expected name=value, e.g. --set m1=3"
+            )));
         };
         let name = name.trim();
         let v = number(value, &format!("--set {name}"))?;
@@ -62,7 +72,9 @@ mod tests {
     #[test]
     fn lists() {
         assert_eq!(list("-0.5,1.2", 2, "--q").unwrap(), vec![-0.5, 1.2]);
-        assert!((list("pi/2, 0", 2, "--q").unwrap()[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!(
+            (list("pi/2, 0", 2, "--q").unwrap()[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15
+        );
         assert!(list("1", 2, "--q").unwrap_err().0.contains("expected 2"));
         assert!(list("1,x", 2, "--q").unwrap_err().0.contains("--q[2]"));
         assert!(settings(&["m1".into()]).is_err());

@@ -51,16 +51,23 @@ pub enum MethodArg {
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     let model = load_model(&a.model)?;
     let set = super::args::settings(&a.set)?;
-    let mode = if a.fold || !set.is_empty() { ParamMode::Folded(set) } else { ParamMode::Symbolic };
+    let mode = if a.fold || !set.is_empty() {
+        ParamMode::Folded(set)
+    } else {
+        ParamMode::Symbolic
+    };
     let method = match a.method {
         MethodArg::NewtonEuler => Method::NewtonEuler,
         MethodArg::Lagrange => Method::Lagrange,
     };
-    let eq = Equations::derive(&model, &mode, method).map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
+    let eq = Equations::derive(&model, &mode, method)
+        .map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
     let out = match a.format {
         Format::Text => report::text(&eq),
         Format::Latex => report::latex(&eq),
-        Format::Json => serde_json::to_string_pretty(&report::json(&eq)).expect("JSON of strings") + "\n",
+        Format::Json => {
+            serde_json::to_string_pretty(&report::json(&eq)).expect("JSON of strings") + "\n"
+        }
     };
     print!("{out}");
     Ok(())

@@ -11,8 +11,10 @@ use std::path::PathBuf;
 
 /// Arguments of `eval`.
 #[derive(Args, Debug)]
-#[command(after_help = "Examples:\n  robot-sim eval models/planar_2r.toml --q 0.1,0.2 --qd 0,1 --tau 1,0\n  \
-                  robot-sim eval models/planar_2r.toml --q -0.5,1.2 --qd 0,0 --qdd 0,0 --set m1=3")]
+#[command(
+    after_help = "Examples:\n  robot-sim eval models/planar_2r.toml --q 0.1,0.2 --qd 0,1 --tau 1,0\n  \
+                  robot-sim eval models/planar_2r.toml --q -0.5,1.2 --qd 0,0 --qdd 0,0 --set m1=3"
+)]
 pub struct EvalArgs {
     /// Model file (TOML).
     pub model: PathBuf,
@@ -49,7 +51,12 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         .symbols
         .values(&Default::default())
         .map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
-    let ctx = EvalContext { params, const_angles, q, qd };
+    let ctx = EvalContext {
+        params,
+        const_angles,
+        q,
+        qd,
+    };
     let mut cache = TrigCache::default();
     let mut ev = |e: &Expr| e.eval_cached(&ctx, &mut cache);
     let m = DMatrix::from_fn(n, n, |i, j| ev(&eq.mass_matrix[i][j]));
@@ -57,7 +64,11 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
     let g = DVector::from_iterator(n, eq.gravity.iter().map(&mut ev));
     let f = DVector::from_iterator(n, eq.friction.iter().map(&mut ev));
     let c = DMatrix::from_fn(n, n, |i, j| ev(&eq.coriolis[i][j]));
-    let rows = |m: &DMatrix<f64>| (0..m.nrows()).map(|i| m.row(i).iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>();
+    let rows = |m: &DMatrix<f64>| {
+        (0..m.nrows())
+            .map(|i| m.row(i).iter().copied().collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
     let mut out = json!({
         "model": eq.name,
         "q": ctx.q,
@@ -81,6 +92,9 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         let t = &m * DVector::from_vec(qdd) + &v + &f + &g;
         out["tau"] = json!(t.as_slice());
     }
-    println!("{}", serde_json::to_string_pretty(&out).expect("JSON of numbers"));
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).expect("JSON of numbers")
+    );
     Ok(())
 }
