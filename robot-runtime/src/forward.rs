@@ -4,12 +4,13 @@
 //! qdd = M(q)^-1 (tau - (V(q, qd) + F(qd) + g(q)))
 //! ```
 //!
-//! solved with a Cholesky factorization of M (never an explicit inverse): it is cheaper,
+//! solved with the square-root-free Cholesky factorization M = L D L^T (never an explicit
+//! inverse): it is cheaper,
 //! more accurate, and it doubles as the check that M is positive definite. A mass matrix
 //! that is not (a massless chain, a wrong inertia in a model file) is reported as an error
 //! instead of turning into NaN accelerations.
 
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 use thiserror::Error;
 
 use crate::dynamics::{Dynamics, Terms};
@@ -131,17 +132,23 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
     tau: &SVector<f64, N>,
     friction: FrictionModel,
 ) -> Result<SVector<f64, N>, DynamicsError> {
-    check_finite("joint positions q", q)?;
-    check_finite("joint velocities qd", qd)?;
-    check_finite("torques tau", tau)?;
     let mut terms = arm.terms(q, qd);
     if let FrictionModel::Smooth { velocity_scale } = friction {
         terms.friction = smooth_friction(arm, qd, velocity_scale);
     }
-    solve_accelerations(&terms, q, tau)
+    // Non-finite inputs propagate into the result (or fail the factorisation); only then is
+    // it worth finding out which input was at fault.
+    solve_accelerations(&terms, q, tau).map_err(|e| {
+        check_finite("joint positions q", q)
+            .and(check_finite("joint velocities qd", qd))
+            .and(check_finite("torques tau", tau))
+            .err()
+            .unwrap_or(e)
+    })
 }
 
-/// The accelerations for already evaluated terms: `M^-1 (tau - (V + F + g))` by Cholesky.
+/// The accelerations for already evaluated terms: `M^-1 (tau - (V + F + g))` by an
+/// L D L^T (square-root-free Cholesky) solve.
 ///
 /// `q` is only used in error messages. Checks that M is finite, symmetric (relative
 /// tolerance 1e-10) and positive definite: a pivot below `N * eps * max(M_ii)` counts as
@@ -151,13 +158,61 @@ pub fn solve_accelerations<const N: usize>(
     q: &SVector<f64, N>,
     tau: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, DynamicsError> {
-    let m = terms.mass_matrix;
-    check_finite("mass matrix M", &m)?;
-    // Same association as the script: tau - (V + F + g).
+    let m = &terms.mass_matrix;
     let rhs = tau - (terms.other_effects + terms.friction + terms.gravity);
-    check_finite("bias torques V + F + g", &rhs)?;
-
-    let scale = m.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+    // M = L D L^T (unit lower L) over fixed-size arrays, unrolled for small N: no square
+    // roots and one division per joint, which matters when M itself costs a few ns (the
+    // generic nalgebra Cholesky cost more than the generated M of a 2R arm). M is positive
+    // definite exactly when every pivot d_j is positive; one at or below N eps max(M_ii)
+    // counts as singular, and NaN fails the same test.
+    let max_diag = (0..N).fold(0.0_f64, |acc, i| acc.max(m[(i, i)]));
+    let tiny = N as f64 * f64::EPSILON * max_diag;
+    let mut l = [[0.0_f64; N]; N];
+    let mut d_of = [0.0_f64; N];
+    let mut inv_d = [0.0_f64; N];
+    for j in 0..N {
+        // v_k = l_jk d_k
+        let mut v = [0.0_f64; N];
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            v[k] = l[j][k] * d_of[k];
+            d -= l[j][k] * v[k];
+        }
+        if d.is_nan() || d <= tiny {
+            return Err(diagnose(terms, q, &rhs));
+        }
+        d_of[j] = d;
+        inv_d[j] = 1.0 / d;
+        for i in j + 1..N {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[i][k] * v[k];
+            }
+            l[i][j] = s * inv_d[j];
+        }
+    }
+    // L z = rhs, D y = z, L^T qdd = y.
+    let mut z = [0.0_f64; N];
+    for i in 0..N {
+        let mut s = rhs[i];
+        for k in 0..i {
+            s -= l[i][k] * z[k];
+        }
+        z[i] = s;
+    }
+    let mut qdd = SVector::<f64, N>::zeros();
+    for i in (0..N).rev() {
+        let mut s = z[i] * inv_d[i];
+        for k in i + 1..N {
+            s -= l[k][i] * qdd[k];
+        }
+        qdd[i] = s;
+    }
+    if !qdd.iter().all(|x| x.is_finite()) {
+        return Err(diagnose(terms, q, &rhs));
+    }
+    // The factorisation reads the lower half only: an asymmetric M is a wrong model.
+    let scale = max_diag.abs();
     for row in 0..N {
         for col in row + 1..N {
             let (upper, lower) = (m[(row, col)], m[(col, row)]);
@@ -172,21 +227,20 @@ pub fn solve_accelerations<const N: usize>(
             }
         }
     }
-
-    let not_pd = || DynamicsError::NotPositiveDefinite {
-        q: q.iter().copied().collect(),
-    };
-    let chol = Cholesky::new(m).ok_or_else(not_pd)?;
-    let max_diag = (0..N).fold(0.0_f64, |acc, i| acc.max(m[(i, i)]));
-    let min_pivot = (0..N).fold(f64::INFINITY, |acc, i| {
-        let l = chol.l_dirty()[(i, i)];
-        acc.min(l * l)
-    });
-    if min_pivot <= N as f64 * f64::EPSILON * max_diag {
-        return Err(not_pd());
-    }
-
-    let qdd = chol.solve(&rhs);
-    check_finite("accelerations qdd", &qdd)?;
     Ok(qdd)
+}
+
+/// Why a solve failed: a non-finite term, else a mass matrix that is not positive definite.
+#[cold]
+fn diagnose<const N: usize>(
+    terms: &Terms<N>,
+    q: &SVector<f64, N>,
+    rhs: &SVector<f64, N>,
+) -> DynamicsError {
+    check_finite("mass matrix M", &terms.mass_matrix)
+        .and(check_finite("bias torques V + F + g", rhs))
+        .err()
+        .unwrap_or_else(|| DynamicsError::NotPositiveDefinite {
+            q: q.iter().copied().collect(),
+        })
 }
