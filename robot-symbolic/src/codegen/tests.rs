@@ -74,6 +74,10 @@ fn exprs_of<'e>(eq: &'e Equations, which: &str) -> Vec<&'e Expr> {
 }
 
 fn check_tapes(file: &str, mode: ParamMode, overrides: HashMap<String, f64>) {
+    check_tapes_at(file, mode, overrides, 1000);
+}
+
+fn check_tapes_at(file: &str, mode: ParamMode, overrides: HashMap<String, f64>, states: usize) {
     let m = model(file);
     let eq = Equations::derive(&m, &mode, Method::NewtonEuler).unwrap();
     let ps = program_for(&eq);
@@ -110,7 +114,7 @@ fn check_tapes(file: &str, mode: ParamMode, overrides: HashMap<String, f64>) {
         inputs.resize(np + 2 * n, 0.0);
         let mut out = vec![0.0; tape.output_len()];
         let mut scratch = vec![0.0; tape.scratch_len()];
-        for state in 0..1000 {
+        for state in 0..states {
             for i in 0..n {
                 inputs[np + i] = (xorshift(&mut seed) * 2.0 - 1.0) * std::f64::consts::PI;
                 // Every tenth state has joints at rest: sign(0) = 0.
@@ -149,6 +153,15 @@ fn tape_matches_symbolic_evaluation() {
         check_tapes(file, ParamMode::Folded(HashMap::new()), HashMap::new());
         check_tapes(file, ParamMode::Folded(changed.clone()), changed);
     }
+}
+
+#[test]
+fn tape_matches_symbolic_evaluation_on_a_six_joint_spatial_arm() {
+    // The PUMA 560 (standard DH, decimal parameters, full inertia tensors): the tapes the
+    // CLI simulates such files with, against the canonical expressions.
+    let puma = "../examples/models/puma560.toml";
+    check_tapes_at(puma, ParamMode::Symbolic, HashMap::new(), 20);
+    check_tapes_at(puma, ParamMode::Folded(HashMap::new()), HashMap::new(), 20);
 }
 
 #[test]
