@@ -11,7 +11,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("robot-sim: error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(e.code)
         }
     }
 }

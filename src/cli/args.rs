@@ -3,25 +3,48 @@
 use robot_symbolic::model::PExpr;
 use std::collections::HashMap;
 
-/// A user-facing error of the CLI: printed as one line, exit code 2.
+/// A user-facing error of the CLI, printed as one line.
 #[derive(Debug)]
-pub struct CliError(pub String);
+pub struct CliError {
+    /// What went wrong and where.
+    pub message: String,
+    /// Process exit code: 2 for bad input, 1 for a run that failed.
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input: a model file, a number, a flag (exit code 2; nothing was written).
+    pub fn input(message: impl Into<String>) -> CliError {
+        CliError {
+            message: message.into(),
+            code: 2,
+        }
+    }
+
+    /// The input was valid but the run failed, e.g. blew up (exit code 1).
+    pub fn run_failed(message: impl Into<String>) -> CliError {
+        CliError {
+            message: message.into(),
+            code: 1,
+        }
+    }
+}
 
 impl std::fmt::Display for CliError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        f.write_str(&self.message)
     }
 }
 
 impl From<String> for CliError {
     fn from(s: String) -> Self {
-        CliError(s)
+        CliError::input(s)
     }
 }
 
 /// Parses one number; constant expressions such as `pi/2` or `-1e-3` are accepted.
 pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
-    let bad = |why: String| CliError(format!("{what}: `{text}` is not a number ({why})"));
+    let bad = |why: String| CliError::input(format!("{what}: `{text}` is not a number ({why})"));
     let e = PExpr::parse(text.trim()).map_err(|e| bad(e.to_string()))?;
     let v = e.eval(&|_| None).map_err(bad)?;
     if v.is_finite() {
@@ -35,7 +58,7 @@ pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
 pub fn list(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let items: Vec<&str> = text.split(',').collect();
     if items.len() != n {
-        return Err(CliError(format!(
+        return Err(CliError::input(format!(
             "{what}: expected {n} comma-separated values (one per joint), got {} in `{text}`",
             items.len()
         )));
@@ -52,14 +75,14 @@ pub fn settings(items: &[String]) -> Result<HashMap<String, f64>, CliError> {
     let mut out = HashMap::new();
     for item in items {
         let Some((name, value)) = item.split_once('=') else {
-            return Err(CliError(format!(
+            return Err(CliError::input(format!(
                 "--set `{item}`: expected name=value, e.g. --set m1=3"
             )));
         };
         let name = name.trim();
         let v = number(value, &format!("--set {name}"))?;
         if out.insert(name.to_string(), v).is_some() {
-            return Err(CliError(format!("--set {name}: given twice")));
+            return Err(CliError::input(format!("--set {name}: given twice")));
         }
     }
     Ok(out)
@@ -75,8 +98,18 @@ mod tests {
         assert!(
             (list("pi/2, 0", 2, "--q").unwrap()[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15
         );
-        assert!(list("1", 2, "--q").unwrap_err().0.contains("expected 2"));
-        assert!(list("1,x", 2, "--q").unwrap_err().0.contains("--q[2]"));
+        assert!(
+            list("1", 2, "--q")
+                .unwrap_err()
+                .message
+                .contains("expected 2")
+        );
+        assert!(
+            list("1,x", 2, "--q")
+                .unwrap_err()
+                .message
+                .contains("--q[2]")
+        );
         assert!(settings(&["m1".into()]).is_err());
         assert_eq!(settings(&["m1=3".into()]).unwrap()["m1"], 3.0);
     }

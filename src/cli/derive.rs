@@ -61,7 +61,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         MethodArg::Lagrange => Method::Lagrange,
     };
     let eq = Equations::derive(&model, &mode, method)
-        .map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
+        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
     let out = match a.format {
         Format::Text => report::text(&eq),
         Format::Latex => report::latex(&eq),

@@ -46,11 +46,11 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
     let set = settings(&a.set)?;
     // Exact derivation with the parameter values folded in, then one numeric evaluation.
     let eq = Equations::derive(&model, &ParamMode::Folded(set), Method::NewtonEuler)
-        .map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
+        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
     let (params, const_angles) = eq
         .symbols
         .values(&Default::default())
-        .map_err(|e| CliError(format!("{}: {e}", a.model.display())))?;
+        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
     let ctx = EvalContext {
         params,
         const_angles,
@@ -84,7 +84,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
     if let Some(tau) = tau {
         let rhs = DVector::from_vec(tau) - (&v + &f + &g);
         let chol = m.clone().cholesky().ok_or_else(|| {
-            CliError("M(q) is not positive definite at this state: the forward dynamics is undefined (massless chain?)".into())
+            CliError::input("M(q) is not positive definite at this state: the forward dynamics is undefined (massless chain?)")
         })?;
         out["qdd"] = json!(chol.solve(&rhs).as_slice());
     }

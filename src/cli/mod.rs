@@ -43,7 +43,7 @@ pub fn load_model(path: &Path) -> Result<Model, CliError> {
             }
             Ok(loaded.model)
         }
-        Err(errors) => Err(CliError(errors.to_string().trim_end().to_string())),
+        Err(errors) => Err(CliError::input(errors.to_string().trim_end().to_string())),
     }
 }
 

@@ -51,7 +51,7 @@ impl Builtin {
     pub fn model(&self) -> Result<Model, CliError> {
         Model::parse(self.source, self.file)
             .map(|l| l.model)
-            .map_err(|e| CliError(e.to_string().trim_end().to_string()))
+            .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))
     }
 
     /// Names of all built-in models, for messages.
@@ -91,7 +91,7 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
     let chosen: Vec<&Builtin> = match &a.name {
         None => BUILTINS.iter().collect(),
         Some(n) => vec![Builtin::by_name(n).ok_or_else(|| {
-            CliError(format!(
+            CliError::input(format!(
                 "unknown built-in model `{n}`; built in: {}",
                 Builtin::names()
             ))
@@ -117,7 +117,8 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
                 })
             })
             .collect();
-        let text = serde_json::to_string_pretty(&list).map_err(|e| CliError(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&list).map_err(|e| CliError::input(e.to_string()))?;
         say!("{text}");
         return Ok(());
     }

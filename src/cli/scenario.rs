@@ -116,7 +116,7 @@ impl Num {
     fn number(&self, at: &str) -> Result<f64, CliError> {
         match self {
             Num::Value(v) if v.is_finite() => Ok(*v),
-            Num::Value(v) => Err(CliError(format!("{at}: {v} is not a finite number"))),
+            Num::Value(v) => Err(CliError::input(format!("{at}: {v} is not a finite number"))),
             Num::Text(t) => number(t, at),
         }
     }
@@ -163,7 +163,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 pub fn load(path: &Path) -> Result<Scenario, CliError> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError(format!("cannot read scenario file `{shown}`: {e}")))?;
+        .map_err(|e| CliError::input(format!("cannot read scenario file `{shown}`: {e}")))?;
     parse(&text, path)
 }
 
@@ -176,7 +176,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, CliError> {
     };
     let raw: Raw = toml::from_str(text).map_err(|e| {
         let (l, c) = line_col(text, e.span().map_or(0, |s| s.start));
-        CliError(format!("{shown}:{l}:{c}: {}", e.message().trim_end()))
+        CliError::input(format!("{shown}:{l}:{c}: {}", e.message().trim_end()))
     })?;
     let num = |v: Option<Spanned<Num>>, key: &str| -> Result<Option<Located<f64>>, CliError> {
         v.map(|s| {
@@ -269,13 +269,13 @@ mod tests {
 
     #[test]
     fn errors_name_line_and_column() {
-        let e = p("dt = 0.01\nbogus = 1\n").unwrap_err().0;
+        let e = p("dt = 0.01\nbogus = 1\n").unwrap_err().message;
         assert!(e.starts_with("s.toml:2:1:") && e.contains("bogus"), "{e}");
-        let e = p("dt = 0.01\nq0 = [0, \"x+\"]\n").unwrap_err().0;
+        let e = p("dt = 0.01\nq0 = [0, \"x+\"]\n").unwrap_err().message;
         assert!(e.starts_with("s.toml:2:10: q0[2]"), "{e}");
-        let e = p("dt = [\n").unwrap_err().0;
+        let e = p("dt = [\n").unwrap_err().message;
         assert!(e.starts_with("s.toml:"), "{e}");
-        let e = p("every = -3\n").unwrap_err().0;
+        let e = p("every = -3\n").unwrap_err().message;
         assert!(e.starts_with("s.toml:1:9:"), "{e}");
     }
 }

@@ -186,7 +186,10 @@ fn positive(v: (f64, String)) -> Result<f64, CliError> {
     if v.0 > 0.0 {
         Ok(v.0)
     } else {
-        Err(CliError(format!("{}: must be > 0, got {}", v.1, v.0)))
+        Err(CliError::input(format!(
+            "{}: must be > 0, got {}",
+            v.1, v.0
+        )))
     }
 }
 
@@ -199,7 +202,7 @@ fn joint_values(
 ) -> Result<Vec<f64>, CliError> {
     match (flag, scen) {
         (Some(text), _) => list(text, n, name),
-        (None, Some(l)) if l.value.len() != n => Err(CliError(format!(
+        (None, Some(l)) if l.value.len() != n => Err(CliError::input(format!(
             "{}: expected {n} values (one per joint), got {}",
             l.at,
             l.value.len()
@@ -229,15 +232,15 @@ fn resolve_model(
     };
     let shown = path.display().to_string();
     if !path.is_file() {
-        return Err(CliError(format!(
+        return Err(CliError::input(format!(
             "{at}: model `{spec}` is neither a built-in model ({}) nor a file (`{shown}` not found)",
             Builtin::names()
         )));
     }
     let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError(format!("{at}: cannot read model file `{shown}`: {e}")))?;
-    let loaded =
-        Model::parse(&text, &shown).map_err(|e| CliError(e.to_string().trim_end().to_string()))?;
+        .map_err(|e| CliError::input(format!("{at}: cannot read model file `{shown}`: {e}")))?;
+    let loaded = Model::parse(&text, &shown)
+        .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))?;
     for w in &loaded.warnings {
         eprintln!("{w}");
     }
@@ -254,7 +257,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
     let compiled = compiled.filter(|_| !a.derive_at_runtime);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {
-        return Err(CliError(format!(
+        return Err(CliError::input(format!(
             "{model_file}: {n} joints; models derived at run time may have 1 to {MAX_DOF} joints"
         )));
     }
@@ -262,19 +265,19 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
     for (name, l) in &scen.set {
         model
             .set_parameter(name, l.value)
-            .map_err(|e| CliError(format!("{}: {e}", l.at)))?;
+            .map_err(|e| CliError::input(format!("{}: {e}", l.at)))?;
     }
     let mut cli_set: Vec<(String, f64)> = settings(&a.set)?.into_iter().collect();
     cli_set.sort_by(|x, y| x.0.cmp(&y.0));
     for (name, v) in cli_set {
         model
             .set_parameter(&name, v)
-            .map_err(|e| CliError(format!("--set {name}: {e}")))?;
+            .map_err(|e| CliError::input(format!("--set {name}: {e}")))?;
     }
     let integrator = match pick(a.integrator.clone(), "--integrator", &scen.integrator) {
         Some((name, at)) => name
             .parse::<IntegratorKind>()
-            .map_err(|e| CliError(format!("{at}: {e}")))?,
+            .map_err(|e| CliError::input(format!("{at}: {e}")))?,
         None => IntegratorKind::LectureEuler,
     };
     let dt = positive(num(&a.dt, "--dt", &scen.dt, DEFAULT_DT)?)?;
@@ -299,7 +302,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         } else {
             " (one per joint)"
         };
-        return Err(CliError(format!(
+        return Err(CliError::input(format!(
             "{tau_at}: expected {n} torque expressions{how}, got {}",
             tau.len()
         )));
@@ -317,7 +320,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
             velocity_scale: scale,
         },
         Some((law, at)) => {
-            return Err(CliError(format!(
+            return Err(CliError::input(format!(
                 "{at}: unknown friction law `{law}`; valid: exact, smooth"
             )));
         }
@@ -325,7 +328,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
     let rtol = positive(num(&a.rtol, "--rtol", &scen.rtol, 1e-6)?)?;
     let atol = positive(num(&a.atol, "--atol", &scen.atol, 1e-9)?)?;
     let every = match pick(a.every, "--every", &scen.every) {
-        Some((0, at)) => return Err(CliError(format!("{at}: must be at least 1"))),
+        Some((0, at)) => return Err(CliError::input(format!("{at}: must be at least 1"))),
         Some((k, _)) => k,
         None => animate::DEFAULT_EVERY,
     };
@@ -336,7 +339,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         DEFAULT_REST_TOL,
     )?)?;
     if a.out.exists() && !a.out.is_dir() {
-        return Err(CliError(format!(
+        return Err(CliError::input(format!(
             "--out: `{}` exists and is not a directory",
             a.out.display()
         )));
@@ -407,10 +410,10 @@ fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
     config.atol = p.atol;
     config
         .validate()
-        .map_err(|e| CliError(format!("invalid simulation settings: {e}")))?;
+        .map_err(|e| CliError::input(format!("invalid simulation settings: {e}")))?;
     // Parsing checks every expression (syntax, variables, evaluation at t = 0).
-    let expr =
-        ExprTorque::<N>::parse(&p.tau).map_err(|e| CliError(format!("{}: {e}", p.tau_at)))?;
+    let expr = ExprTorque::<N>::parse(&p.tau)
+        .map_err(|e| CliError::input(format!("{}: {e}", p.tau_at)))?;
     let constants: Option<Vec<f64>> = p.tau.iter().map(|t| t.trim().parse::<f64>().ok()).collect();
     let input = match constants {
         Some(c) if c.iter().all(|x| x.is_finite()) => Torque::Constant(v(&c)),
@@ -425,7 +428,7 @@ fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; 
     for (o, name) in out.iter_mut().zip(names) {
         *o = model
             .parameter(name)
-            .ok_or_else(|| CliError(format!("built-in model lacks parameter `{name}`")))?
+            .ok_or_else(|| CliError::input(format!("built-in model lacks parameter `{name}`")))?
             .value;
     }
     Ok(out)
@@ -460,8 +463,9 @@ fn deriving_spinner() -> Option<ProgressBar> {
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let p = plan(a)?;
     let n = p.model.joints.len();
-    let derived =
-        |e: robot_sim::runtime_model::RuntimeModelError| CliError(format!("{}: {e}", p.model_file));
+    let derived = |e: robot_sim::runtime_model::RuntimeModelError| {
+        CliError::input(format!("{}: {e}", p.model_file))
+    };
     macro_rules! runtime {
         ($($k:literal)*) => {
             match n {
@@ -481,7 +485,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
                     );
                     execute(&arm, prep, &p, RUNTIME)
                 })*
-                _ => Err(CliError(format!("{}: {n} joints: at most {MAX_DOF} supported", p.model_file))),
+                _ => Err(CliError::input(format!("{}: {n} joints: at most {MAX_DOF} supported", p.model_file))),
             }
         };
     }
@@ -673,7 +677,7 @@ fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
 }
 
 fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError(format!("cannot write `{}`: {e}", path.display()))
+    CliError::input(format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// The points to draw at every `stride`-th sample: the base origin, then every link
@@ -731,24 +735,22 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let traj = match result {
         Ok(t) => t,
         Err(e) => {
-            // A failure of the run itself, not of the input: exit code 1 (main maps
-            // CliError to 2), and nothing written.
-            eprintln!("robot-sim: error: {e}");
-            if let Some(t) = e.trajectory() {
-                eprintln!(
-                    "robot-sim: {} samples computed before the failure; nothing written to `{}`",
-                    t.len(),
-                    p.out.display()
-                );
-            }
-            std::process::exit(1);
+            // A failure of the run itself, not of the input: exit code 1, nothing written.
+            let kept = match e.trajectory() {
+                Some(t) => format!("; {} samples computed before the failure", t.len()),
+                None => String::new(),
+            };
+            return Err(CliError::run_failed(format!(
+                "{e}{kept}; nothing written to `{}`",
+                p.out.display()
+            )));
         }
     };
     let (qu, qdu) = units(&p.model);
     let stats = traj.stats();
     let first = traj.samples().first().copied();
     let Some((first, last)) = first.zip(traj.last().copied()) else {
-        return Err(CliError("the run produced no samples".into()));
+        return Err(CliError::input("the run produced no samples"));
     };
     let e0 = first.total_energy();
     let max_dev = traj
@@ -803,7 +805,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             &times,
             &joints,
         )
-        .map_err(|e| CliError(e.to_string()))?;
+        .map_err(|e| CliError::input(e.to_string()))?;
         written.push("joints.png".to_owned());
 
         progress.writing("energy.png");
@@ -815,7 +817,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             &traj.kinetic_energy_series(),
             &traj.potential_energy_series(),
         )
-        .map_err(|e| CliError(e.to_string()))?;
+        .map_err(|e| CliError::input(e.to_string()))?;
         written.push("energy.png".to_owned());
 
         progress.writing("arm.gif");
@@ -833,7 +835,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         anim.every = every;
         anim.axis_labels = plane.axis_labels();
         let path = out.join("arm.gif");
-        let g = animate::write_gif(&path, &anim).map_err(|e| CliError(e.to_string()))?;
+        let g = animate::write_gif(&path, &anim).map_err(|e| CliError::input(e.to_string()))?;
         gif_info = json!({
             "frames": g.frames, "every": every * stride, "width": g.width, "height": g.height,
             "bytes": g.bytes, "reach": anim.reach, "plane": format!("{plane:?}"),
@@ -896,7 +898,8 @@ fn execute<const N: usize, D: Dynamics<N>>(
         "outputs": written.iter().map(|w| w.split(' ').next().unwrap_or(w)).chain(["summary.json"]).collect::<Vec<_>>(),
     });
     let path = out.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError(e.to_string()))? + "\n";
+    let text =
+        serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
     write_atomically(&path, &text).map_err(|e| io_error(&path, e))?;
     written.push("summary.json".to_owned());
 
