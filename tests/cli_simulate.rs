@@ -604,4 +604,3 @@ fn cli_compiled_and_run_time_paths_agree() {
     );
     assert!(out.contains("model: planar_3r (compiled in)"), "{out}");
 }
-
