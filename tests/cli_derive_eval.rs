@@ -1,26 +1,26 @@
 //! The `derive` and `eval` subcommands, run as a user runs them.
 
+mod common;
+
+use common::robot_sim;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde_json::Value;
-use std::process::Command;
-
-fn robot_sim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("robot-sim runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn eval_json(args: &[&str]) -> Value {
     let (code, out, err) = robot_sim(args);
     assert_eq!(code, 0, "{args:?}: {err}");
     serde_json::from_str(&out).expect("eval prints JSON")
+}
+
+/// `robot-sim eval MODEL --q .. --qd ..` at one state.
+fn eval_at(model: &str, q: &[f64], qd: &[f64]) -> Value {
+    let join = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    eval_json(&["eval", model, "--q", &join(q), "--qd", &join(qd)])
 }
 
 fn vec_of(v: &Value) -> Vec<f64> {
@@ -361,20 +361,7 @@ fn eval_of_a_spatial_six_joint_arm_matches_numeric_newton_euler() {
     for _ in 0..3 {
         let q: Vec<f64> = (0..6).map(|_| rnd()).collect();
         let qd: Vec<f64> = (0..6).map(|_| rnd()).collect();
-        let join = |v: &[f64]| {
-            v.iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join(",")
-        };
-        let out = eval_json(&[
-            "eval",
-            "examples/models/puma560.toml",
-            "--q",
-            &join(&q),
-            "--qd",
-            &join(&qd),
-        ]);
+        let out = eval_at("examples/models/puma560.toml", &q, &qd);
         let zero = vec![0.0; 6];
         let g = rnea(&links, &q, &zero, &zero, grav);
         let v = rnea(&links, &q, &qd, &zero, Vector3::zeros());
@@ -550,20 +537,7 @@ fn eval_of_a_seven_joint_modified_dh_arm_matches_a_base_frame_recursion() {
     let mut rnd = xorshift(7);
     let q: Vec<f64> = (0..7).map(|_| rnd()).collect();
     let qd: Vec<f64> = (0..7).map(|_| rnd()).collect();
-    let join = |v: &[f64]| {
-        v.iter()
-            .map(|x| x.to_string())
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let out = eval_json(&[
-        "eval",
-        "examples/models/panda.toml",
-        "--q",
-        &join(&q),
-        "--qd",
-        &join(&qd),
-    ]);
+    let out = eval_at("examples/models/panda.toml", &q, &qd);
     let zero = vec![0.0; 7];
     let g = rnea_craig(&links, &q, &zero, &zero, Vector3::new(0.0, 0.0, -9.81));
     let v = rnea_craig(&links, &q, &qd, &zero, Vector3::zeros());

@@ -1,6 +1,9 @@
 //! The `simulate` and `models` subcommands, run as a user runs them, and the run-time
 //! derived dynamics against the compiled-in code.
 
+mod common;
+
+use common::robot_sim;
 use robot_sim::models::{Planar2R, Planar3R};
 use robot_sim::nalgebra::SVector;
 use robot_sim::runtime_model::RuntimeModel;
@@ -10,21 +13,6 @@ use serde_json::Value;
 use std::f64::consts::FRAC_PI_2;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-/// Runs the binary from the repository root: (exit code, stdout, stderr).
-fn robot_sim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("robot-sim runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// A fresh, unique, not yet existing directory under the system's temp dir (removed on drop).
 struct TempDir(PathBuf);
