@@ -25,6 +25,9 @@ pub struct Lowerer<'a> {
     param_index: HashMap<String, u16>,
     /// Folded parameter values by name (folded mode).
     folded: HashMap<String, f64>,
+    /// Build angle combinations by angle addition from single-angle sin_cos (see
+    /// [`Lowerer::choose_trig`]) rather than one call per combination.
+    angle_addition: bool,
 }
 
 /// A readable identifier fragment for a name from the model file.
@@ -108,7 +111,25 @@ impl<'a> Lowerer<'a> {
             angle_nodes: HashMap::new(),
             param_index,
             folded: syms.folded.iter().cloned().collect(),
+            angle_addition: false,
         }
+    }
+
+    /// Picks how the trigonometry of these expressions is computed: one sin/cos call per
+    /// distinct angle combination (a sin and cos of the same one fuse into one `sin_cos`),
+    /// or one `sin_cos` per angle involved plus angle-addition products, whichever makes
+    /// fewer calls. The 2R arm's gravity alone needs cos q1 and cos(q1 + q2): two calls
+    /// either way, so direct; all its terms need three combinations of two angles.
+    pub fn choose_trig<'e>(&mut self, exprs: impl IntoIterator<Item = &'e Expr>) {
+        let mut combos = std::collections::BTreeSet::new();
+        let mut angles = std::collections::BTreeSet::new();
+        for e in exprs {
+            for k in e.freqs() {
+                combos.insert(k.clone());
+                angles.extend(k.iter().map(|&(a, _)| a));
+            }
+        }
+        self.angle_addition = angles.len() < combos.len();
     }
 
     /// Lowers a model-file expression of the parameters (derived constants, constant angles).
@@ -304,17 +325,61 @@ impl<'a> Lowerer<'a> {
     }
 
     /// The node of `cos(k . phi)` or `sin(k . phi)`.
+    ///
+    /// With angle addition (see [`Lowerer::choose_trig`]) only single angles call sin/cos
+    /// (one fused `sin_cos` each) and every combination is built from them by the formulas, peeling one unit of the last angle
+    /// at a time: `cos(r + a) = cos r cos a - sin r sin a`, `sin(r + a) = sin r cos a +
+    /// cos r sin a`. Shared prefixes are shared (the builder hash-conses), so an arm with
+    /// N joints makes at most N sin_cos calls whatever combinations its equations hold.
     fn trig(&mut self, k: &Freq, sin: bool) -> Id {
-        let mut terms = Vec::new();
+        let single = matches!(k.as_slice(), [(_, 1)]);
+        if single || !self.angle_addition {
+            return self.trig_call(k, sin);
+        }
+        let &(a, c) = k.last().expect("a trigonometric factor has an angle");
+        let step = c.signum();
+        let mut rest = k.clone();
+        let last = rest.len() - 1;
+        rest[last].1 -= step;
+        if rest[last].1 == 0 {
+            rest.pop();
+        }
+        let (ca, sa) = (
+            self.trig_call(&vec![(a, 1)], false),
+            self.trig_call(&vec![(a, 1)], true),
+        );
+        let (cr, sr) = (self.trig(&rest, false), self.trig(&rest, true));
+        let node = match (sin, step > 0) {
+            (false, true) => {
+                let (x, y) = (self.b.mul(cr, ca), self.b.mul(sr, sa));
+                self.b.sub(x, y)
+            }
+            (false, false) => {
+                let (x, y) = (self.b.mul(cr, ca), self.b.mul(sr, sa));
+                self.b.add(x, y)
+            }
+            (true, true) => {
+                let (x, y) = (self.b.mul(sr, ca), self.b.mul(cr, sa));
+                self.b.add(x, y)
+            }
+            (true, false) => {
+                let (x, y) = (self.b.mul(sr, ca), self.b.mul(cr, sa));
+                self.b.sub(x, y)
+            }
+        };
+        let name = self.trig_name(k, sin);
+        self.b.name(node, name);
+        node
+    }
+
+    /// `c12`, `s2`, `cm1_3`: the name of a trigonometric node.
+    fn trig_name(&self, k: &Freq, sin: bool) -> String {
         let mut suffix = String::new();
         let sep = if self.syms.dof() > 9 { "_" } else { "" };
         for (i, &(a, c)) in k.iter().enumerate() {
-            let (node, name) = match a {
-                Angle::Joint(j) => (self.b.push(Op::Q(j)), format!("{}", j + 1)),
-                Angle::Const(id) => (
-                    self.const_angle(id),
-                    format!("_{}", sanitize(&self.syms.const_angle(id).name)),
-                ),
+            let name = match a {
+                Angle::Joint(j) => format!("{}", j + 1),
+                Angle::Const(id) => format!("_{}", sanitize(&self.syms.const_angle(id).name)),
             };
             if i > 0 && !name.starts_with('_') {
                 suffix.push_str(sep);
@@ -326,15 +391,26 @@ impl<'a> Lowerer<'a> {
                 c => suffix.push_str(&format!("{c}x")),
             }
             suffix.push_str(&name);
-            let c = Rat::int(c as i64);
-            terms.push(self.scaled(&c, node));
+        }
+        format!("{}{suffix}", if sin { 's' } else { 'c' })
+    }
+
+    /// A direct sin/cos of the angle `k . phi`.
+    fn trig_call(&mut self, k: &Freq, sin: bool) -> Id {
+        let mut terms = Vec::new();
+        for &(a, c) in k {
+            let node = match a {
+                Angle::Joint(j) => self.b.push(Op::Q(j)),
+                Angle::Const(id) => self.const_angle(id),
+            };
+            terms.push(self.scaled(&Rat::int(c as i64), node));
         }
         let angle = self.signed_sum(&terms);
         let node = self
             .b
             .push(if sin { Op::Sin(angle) } else { Op::Cos(angle) });
-        self.b
-            .name(node, format!("{}{suffix}", if sin { 's' } else { 'c' }));
+        let name = self.trig_name(k, sin);
+        self.b.name(node, name);
         node
     }
 

@@ -101,6 +101,7 @@ fn matrix<'e>(
 /// Builds one program from named outputs (`mirror`: reuse an earlier output's node).
 fn build(eq: &Equations, outputs: &[(String, &Expr, Option<usize>)]) -> Program {
     let mut low = Lowerer::new(&eq.symbols);
+    low.choose_trig(outputs.iter().map(|(_, e, _)| *e));
     let mut outs: Vec<Output> = Vec::with_capacity(outputs.len());
     for (name, e, mirror) in outputs {
         let node = match mirror {

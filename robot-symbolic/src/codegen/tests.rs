@@ -200,9 +200,18 @@ fn trigonometry_and_symmetry_are_shared() {
     .unwrap();
     let ps = program_for(&eq);
     let count = |p: &Program, f: fn(&Op) -> bool| p.nodes.iter().filter(|n| f(&n.op)).count();
-    // terms needs cos q1, sin/cos q2 and cos(q1 + q2): each once.
-    assert_eq!(count(&ps.terms, |o| matches!(o, Op::Cos(_))), 3);
-    assert_eq!(count(&ps.terms, |o| matches!(o, Op::Sin(_))), 1);
+    // terms needs cos q1, sin/cos q2 and cos(q1 + q2): one sin and one cos of each joint
+    // angle, cos(q1 + q2) by angle addition from them.
+    assert_eq!(count(&ps.terms, |o| matches!(o, Op::Cos(_))), 2);
+    assert_eq!(count(&ps.terms, |o| matches!(o, Op::Sin(_))), 2);
+    for n in &ps.terms.nodes {
+        if let Op::Sin(a) | Op::Cos(a) = n.op {
+            assert!(
+                matches!(ps.terms.nodes[a as usize].op, Op::Q(_)),
+                "sin/cos of a sum: {n:?}"
+            );
+        }
+    }
     // M21 is M12's node.
     assert_eq!(
         ps.mass_matrix.outputs[1].node,
