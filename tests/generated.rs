@@ -21,6 +21,10 @@ mod arms {
     pub struct Planar3RFolded;
     #[robot_sim::model("models/planar_3r.toml", folded(m3 = 0.4, l2 = 0.55, b1 = 0.0))]
     pub struct Planar3RFoldedChanged;
+    #[robot_sim::model("robot-symbolic/tests/fixtures/mixed.toml")]
+    pub struct Mixed;
+    #[robot_sim::model("robot-symbolic/tests/fixtures/mixed.toml", folded(tw = -0.7))]
+    pub struct MixedFolded;
 }
 use arms::*;
 
@@ -231,6 +235,19 @@ fn check_model(file: &str) -> bool {
         _ => return false,
     }
     true
+}
+
+#[test]
+fn a_mixed_arm_matches_the_symbolic_core() {
+    // Modified DH, a prismatic joint, a pi/2 offset, constant angles (twist, gravity tilt)
+    // and derived constants (pi, 1/rho, sqrt(2)): code paths the planar models do not reach.
+    let path = "robot-symbolic/tests/fixtures/mixed.toml";
+    check(&Mixed::default(), path, &HashMap::new(), 9);
+    let mut arm = Mixed::default();
+    arm.params.rho = 7800.0;
+    arm.params.tilt = -0.4;
+    check(&arm, path, &changed(&[("rho", 7800.0), ("tilt", -0.4)]), 10);
+    check(&MixedFolded, path, &changed(&[("tw", -0.7)]), 11);
 }
 
 #[test]

@@ -165,6 +165,17 @@ fn tape_matches_symbolic_evaluation_on_a_six_joint_spatial_arm() {
 }
 
 #[test]
+fn tape_matches_symbolic_evaluation_on_a_mixed_arm() {
+    // Prismatic joint, modified DH, constant angles, derived constants, tilted gravity.
+    let mixed = "../robot-symbolic/tests/fixtures/mixed.toml";
+    check_tapes_at(mixed, ParamMode::Symbolic, HashMap::new(), 200);
+    let changed: HashMap<String, f64> =
+        [("tw".to_owned(), -0.7), ("rho".to_owned(), 7800.0)].into();
+    check_tapes_at(mixed, ParamMode::Symbolic, changed.clone(), 200);
+    check_tapes_at(mixed, ParamMode::Folded(changed.clone()), changed, 200);
+}
+
+#[test]
 fn hoisted_parameters_give_the_same_outputs() {
     let eq = Equations::derive(
         &model("planar_3r.toml"),
