@@ -42,31 +42,10 @@ impl Rng {
     }
 }
 
-/// Sum of the magnitudes of the terms at a point: what rounding errors are relative to.
-fn magnitude(e: &Expr, ctx: &EvalContext) -> f64 {
-    e.terms()
-        .map(|(k, c)| {
-            let mut t = Expr::constant(c.clone());
-            for &(v, p) in &k.mono {
-                t = t.mul(&Expr::var(v).pow(p));
-            }
-            if !k.k.is_empty() {
-                let trig = if k.sin {
-                    Expr::sin(k.k.clone(), 0)
-                } else {
-                    Expr::cos(k.k.clone(), 0)
-                };
-                t = t.mul(&trig);
-            }
-            t.eval(ctx).abs()
-        })
-        .sum()
-}
-
 #[track_caller]
 fn assert_close(what: &str, got: f64, e: &Expr, ctx: &EvalContext) {
     let want = e.eval(ctx);
-    let scale = magnitude(e, ctx).max(want.abs()).max(f64::MIN_POSITIVE);
+    let scale = e.magnitude(ctx).max(want.abs()).max(f64::MIN_POSITIVE);
     assert!(
         (got - want).abs() <= 1e-12 * scale,
         "{what}: generated {got} != symbolic {want} at q = {:?}, qd = {:?}",

@@ -1,6 +1,7 @@
 //! Runtime of robot-sim: the [`Dynamics`] trait that every generated arm implements,
 //! forward dynamics, integrators, torque inputs, trajectories and their outputs.
 
+pub mod atomic;
 pub mod dynamics;
 pub mod forward;
 pub mod input;

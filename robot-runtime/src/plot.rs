@@ -22,11 +22,10 @@
 //! ```
 
 use std::borrow::Cow;
-use std::fs::{self, File};
+use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -852,40 +851,10 @@ pub(crate) fn write_png(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), P
     })
 }
 
-/// Writes a file atomically: `write` fills a temporary file in the same directory,
-/// which is then renamed to `path`. On any error the temporary file is removed and
-/// `path` is left untouched.
+/// [`crate::atomic::write_atomically`] with I/O errors naming `path`.
 pub(crate) fn write_atomically<F>(path: &Path, write: F) -> Result<(), PlotError>
 where
-    F: FnOnce(&mut BufWriter<File>) -> Result<(), PlotError>,
+    F: FnOnce(&mut BufWriter<&File>) -> Result<(), PlotError>,
 {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .ok_or_else(|| PlotError::invalid(path, "the path has no file name"))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.{n}.tmp", std::process::id()));
-    let tmp = dir.join(tmp_name);
-
-    let file = File::create(&tmp).map_err(|e| PlotError::io(path, e))?;
-    let result = (|| {
-        let mut out = BufWriter::new(file);
-        write(&mut out)?;
-        let file = out
-            .into_inner()
-            .map_err(|e| PlotError::io(path, e.into_error()))?;
-        file.sync_all().map_err(|e| PlotError::io(path, e))?;
-        drop(file);
-        fs::rename(&tmp, path).map_err(|e| PlotError::io(path, e))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    crate::atomic::write_atomically(path, write, |e| PlotError::io(path, e))
 }

@@ -7,10 +7,10 @@
 //! atomically: a temporary file in the same directory, fsync, rename.
 
 use std::fmt::{self, Write as _};
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::io::{self, Write};
+use std::path::Path;
+
+use crate::atomic::write_atomically;
 
 use nalgebra::SVector;
 
@@ -233,7 +233,7 @@ impl<const N: usize> Trajectory<N> {
     /// and renamed over `path`, so a reader never sees a half-written file; on error the
     /// temporary file is removed and `path` is left as it was.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> io::Result<()> {
-        write_atomically(path.as_ref(), |w| self.write_csv_to(w))
+        write_atomically(path.as_ref(), |w| self.write_csv_to(w), |e| e)
     }
 }
 
@@ -260,67 +260,4 @@ fn push_number(out: &mut String, x: f64) {
     } else {
         write!(out, "{x:e}")
     };
-}
-
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes a file through a uniquely named temporary in the same directory (so the rename
-/// stays on one file system and is atomic).
-pub(crate) fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<&File>) -> io::Result<()>,
-) -> io::Result<()> {
-    let file_name = path.file_name().ok_or_else(|| {
-        io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("`{}` does not name a file", path.display()),
-        )
-    })?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let (file, temp) = create_temp(&dir, &file_name.to_string_lossy())?;
-    let result = (|| {
-        let mut w = BufWriter::new(&file);
-        write(&mut w)?;
-        w.flush()?;
-        drop(w);
-        file.sync_all()?;
-        fs::rename(&temp, path)
-    })();
-    drop(file);
-    match result {
-        Ok(()) => {
-            sync_dir(&dir);
-            Ok(())
-        }
-        Err(e) => {
-            let _ = fs::remove_file(&temp);
-            Err(e)
-        }
-    }
-}
-
-fn create_temp(dir: &Path, name: &str) -> io::Result<(File, PathBuf)> {
-    loop {
-        let k = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp = dir.join(format!(".{name}.{}.{k}.tmp", std::process::id()));
-        match OpenOptions::new().write(true).create_new(true).open(&temp) {
-            Ok(f) => return Ok((f, temp)),
-            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(e),
-        }
-    }
-}
-
-/// Makes the rename durable where the platform allows syncing a directory; best effort,
-/// since the data itself is already synced and the rename already visible.
-fn sync_dir(dir: &Path) {
-    #[cfg(unix)]
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
-    }
-    #[cfg(not(unix))]
-    let _ = dir;
 }

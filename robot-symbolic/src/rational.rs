@@ -145,21 +145,11 @@ impl Rat {
             Rat::Small(n, d) if n.unsigned_abs() < 1 << 53 && *d < 1 << 53 => *n as f64 / *d as f64,
             Rat::Small(n, d) => Rat::Big(Box::new((BigInt::from(*n), BigInt::from(*d)))).to_f64(),
             Rat::Big(b) => {
-                // Scale both to about 2^60 before dividing so that neither overflows f64.
-                let (n, d) = (&b.0, &b.1);
-                let shift = (n.bits() as i64 - d.bits() as i64).clamp(-2000, 2000);
-                let (n2, d2) = if n.bits() > 1000 || d.bits() > 1000 {
-                    let cut = n.bits().min(d.bits()).saturating_sub(60);
-                    (n >> cut, d >> cut)
-                } else {
-                    (n.clone(), d.clone())
-                };
-                let v = n2.to_f64().unwrap_or(f64::NAN) / d2.to_f64().unwrap_or(f64::NAN);
-                if v.is_finite() || shift.abs() > 1000 {
-                    v
-                } else {
-                    f64::NAN
-                }
+                // Shift both into f64's range; only bits far below the 53 significant ones
+                // go. A denominator shifted to zero is an overflow (inf), as it should be.
+                let cut = b.0.bits().max(b.1.bits()).saturating_sub(1000);
+                let (n, d) = (&b.0 >> cut, &b.1 >> cut);
+                n.to_f64().unwrap_or(f64::NAN) / d.to_f64().unwrap_or(f64::NAN)
             }
         }
     }

@@ -449,7 +449,7 @@ impl Lowering {
         let mut rest: Vec<(i32, &PExpr)> = Vec::new();
         for (s, t) in parts {
             match pi_multiple(t) {
-                Some(m) => turns = &turns + &m.scale_sign(s),
+                Some(m) => turns = if s < 0 { &turns - &m } else { &turns + &m },
                 None => rest.push((s, t)),
             }
         }
@@ -501,16 +501,6 @@ fn rebuild(terms: &[(i32, &PExpr)]) -> Option<PExpr> {
         });
     }
     acc
-}
-
-trait ScaleSign {
-    fn scale_sign(&self, s: i32) -> Rat;
-}
-
-impl ScaleSign for Rat {
-    fn scale_sign(&self, s: i32) -> Rat {
-        if s < 0 { -self } else { self.clone() }
-    }
 }
 
 /// The lowered model: per-joint quantities as canonical expressions.

@@ -666,16 +666,6 @@ fn units(model: &Model) -> (&'static str, &'static str) {
     }
 }
 
-/// Writes `text` to `path` atomically (temporary file in the same directory, rename).
-fn write_atomically(path: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
-}
-
 fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::input(format!("cannot write `{}`: {e}", path.display()))
 }
@@ -900,7 +890,12 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let path = out.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
-    write_atomically(&path, &text).map_err(|e| io_error(&path, e))?;
+    let fail = |e| io_error(&path, e);
+    robot_sim::atomic::write_atomically(
+        &path,
+        |w| std::io::Write::write_all(w, text.as_bytes()).map_err(fail),
+        fail,
+    )?;
     written.push("summary.json".to_owned());
 
     say!(

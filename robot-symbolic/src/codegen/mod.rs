@@ -39,16 +39,7 @@ use crate::derive::Equations;
 use crate::expr::Expr;
 use lower::Lowerer;
 
-/// MATLAB's `sign` with sign(0) = 0 (NaN stays NaN), as the runtime's `sign`.
-pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        x
-    }
-}
+pub use crate::expr::sign;
 
 /// The programs of one derivation, one per function of the `Dynamics` trait.
 ///

@@ -23,28 +23,6 @@ fn close(a: f64, b: f64, scale: f64) -> bool {
     (a - b).abs() <= 1e-12 * scale.max(a.abs()).max(b.abs()).max(1e-300)
 }
 
-/// Sum of the magnitudes of an expression's terms at a point: the scale rounding errors
-/// are relative to.
-fn magnitude(e: &Expr, ctx: &EvalContext) -> f64 {
-    e.terms()
-        .map(|(k, c)| {
-            let mut t = Expr::constant(c.clone());
-            for &(v, p) in &k.mono {
-                t = t.mul(&Expr::var(v).pow(p));
-            }
-            if !k.k.is_empty() {
-                let trig = if k.sin {
-                    Expr::sin(k.k.clone(), 0)
-                } else {
-                    Expr::cos(k.k.clone(), 0)
-                };
-                t = t.mul(&trig);
-            }
-            t.eval(ctx).abs()
-        })
-        .sum()
-}
-
 fn exprs_of<'e>(eq: &'e Equations, which: &str) -> Vec<&'e Expr> {
     let n = eq.dof();
     let flat = |m: &'e [Vec<Expr>]| m.iter().flatten().collect::<Vec<_>>();
@@ -134,7 +112,7 @@ fn check_tapes_at(file: &str, mode: ParamMode, overrides: HashMap<String, f64>, 
             for (k, e) in exprs.iter().enumerate() {
                 let want = e.eval(&ctx);
                 assert!(
-                    close(out[k], want, magnitude(e, &ctx)),
+                    close(out[k], want, e.magnitude(&ctx)),
                     "{file} {name}[{k}] at {:?}: tape {} != {want}",
                     &inputs[np..],
                     out[k]

@@ -16,14 +16,15 @@ pub struct EvalContext {
     pub qd: Vec<f64>,
 }
 
-/// MATLAB's sign with sign(0) = 0 (NaN stays NaN).
-fn sign(x: f64) -> f64 {
+/// MATLAB's `sign` with sign(0) = 0 (NaN stays NaN), as the runtime's `sign`: Rust's
+/// `f64::signum(0.0)` is 1.
+pub fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0
     } else if x < 0.0 {
         -1.0
     } else {
-        x * 0.0
+        x
     }
 }
 
@@ -71,6 +72,25 @@ impl Expr {
     /// Evaluates at one point.
     pub fn eval(&self, ctx: &EvalContext) -> f64 {
         self.eval_cached(ctx, &mut TrigCache::default())
+    }
+
+    /// The sum of the magnitudes of the terms at one point: the scale that rounding errors
+    /// of any evaluation are relative to (entries that cancel to near zero have it large).
+    pub fn magnitude(&self, ctx: &EvalContext) -> f64 {
+        let mut cache = TrigCache::default();
+        let mut sum = 0.0;
+        for (k, c) in self.terms() {
+            let mut t = c.to_f64().abs();
+            for &(v, e) in &k.mono {
+                t *= ctx.var(v).powi(e as i32).abs();
+            }
+            if !k.k.is_empty() {
+                let (s, co) = cache.get(ctx, &k.k);
+                t *= if k.sin { s } else { co }.abs();
+            }
+            sum += t;
+        }
+        sum
     }
 
     /// Evaluates at one point, sharing trigonometric values through `cache` (which must

@@ -18,7 +18,7 @@ mod eval;
 mod parse;
 mod print;
 
-pub use eval::{EvalContext, TrigCache};
+pub use eval::{EvalContext, TrigCache, sign};
 pub use print::{Notation, Printer};
 
 use crate::rational::Rat;
