@@ -109,10 +109,14 @@ fn body(p: &Program) -> Fn {
         outputs,
         uses_q,
         uses_qd,
-    } = emit(p, &|i| {
-        let f = &names[i];
-        quote!(p.#f)
-    });
+    } = emit(
+        p,
+        &|i| {
+            let f = &names[i];
+            quote!(p.#f)
+        },
+        "u",
+    );
     let uses_params = p.nodes.iter().any(|n| matches!(n.op, super::Op::Param(_)));
     let bind = uses_params.then(|| quote!(let p = &self.params;));
     Fn {

@@ -15,6 +15,9 @@ pub enum Op {
     Q(u16),
     /// Velocity of joint `i` (0-based).
     Qd(u16),
+    /// Entry `i` of the third input vector: the accelerations of inverse dynamics, the
+    /// torques of forward dynamics.
+    U(u16),
     /// A literal.
     Const(f64),
     /// `a + b`.
@@ -45,7 +48,7 @@ impl Op {
     /// The operands.
     pub fn args(&self) -> impl Iterator<Item = Id> {
         let (a, b) = match *self {
-            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_) => (None, None),
+            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::U(_) | Op::Const(_) => (None, None),
             Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Div(a, b) | Op::Powf(a, b) => {
                 (Some(a), Some(b))
             }
@@ -58,7 +61,10 @@ impl Op {
 
     /// Whether this is an input or a literal (free to repeat in generated code).
     pub fn is_leaf(&self) -> bool {
-        matches!(self, Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_))
+        matches!(
+            self,
+            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::U(_) | Op::Const(_)
+        )
     }
 }
 
@@ -75,6 +81,7 @@ fn key(op: &Op) -> OpKey {
         Op::Param(i) => OpKey::Leaf(0, i as u64),
         Op::Q(i) => OpKey::Leaf(1, i as u64),
         Op::Qd(i) => OpKey::Leaf(2, i as u64),
+        Op::U(i) => OpKey::Leaf(4, i as u64),
         // -0.0 and 0.0 are one constant here: they only arise from folding.
         Op::Const(c) => OpKey::Leaf(3, if c == 0.0 { 0 } else { c.to_bits() }),
         Op::Add(a, b) => OpKey::Bin(0, a, b),
@@ -125,7 +132,7 @@ pub struct Output {
 
 /// A straight-line program: nodes in evaluation order and the outputs read from them.
 ///
-/// Inputs are [`Op::Param`], [`Op::Q`] and [`Op::Qd`] nodes; parameter `i` is the model
+/// Inputs are [`Op::Param`], [`Op::Q`], [`Op::Qd`] and [`Op::U`] nodes; parameter `i` is the model
 /// parameter named `params[i]` (empty when the parameters were folded in).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {
@@ -168,6 +175,69 @@ impl Program {
     }
 }
 
+/// Operation counts of a program by kind (a sine and cosine of one argument count as one
+/// `sin_cos`, as both backends compute them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Multiplications.
+    pub mul: usize,
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Negations.
+    pub neg: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Calls of sin, cos, sin_cos, tan, sqrt, powf and sign.
+    pub calls: usize,
+}
+
+impl OpCounts {
+    /// All operations.
+    pub fn total(&self) -> usize {
+        self.mul + self.add + self.neg + self.div + self.calls
+    }
+}
+
+impl std::fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} mul + {} add + {} neg + {} div + {} calls",
+            self.mul, self.add, self.neg, self.div, self.calls
+        )
+    }
+}
+
+impl Program {
+    /// Operation counts by kind.
+    pub fn op_counts(&self) -> OpCounts {
+        let mut c = OpCounts::default();
+        let sines: std::collections::HashSet<Id> = self
+            .nodes
+            .iter()
+            .filter_map(|n| match n.op {
+                Op::Sin(a) => Some(a),
+                _ => None,
+            })
+            .collect();
+        for n in &self.nodes {
+            match n.op {
+                Op::Mul(..) => c.mul += 1,
+                Op::Add(..) | Op::Sub(..) => c.add += 1,
+                Op::Neg(_) => c.neg += 1,
+                Op::Div(..) => c.div += 1,
+                // The cosine of an argument whose sine is computed comes with it.
+                Op::Cos(a) if sines.contains(&a) => {}
+                Op::Sin(_) | Op::Cos(_) | Op::Tan(_) | Op::Sqrt(_) | Op::Powf(..) | Op::Sign(_) => {
+                    c.calls += 1
+                }
+                _ => {}
+            }
+        }
+        c
+    }
+}
+
 /// Builds a [`Program`], sharing equal nodes and folding zeros, ones and literals.
 #[derive(Default)]
 pub struct Builder {
@@ -175,6 +245,8 @@ pub struct Builder {
     index: HashMap<OpKey, Id>,
     params: Vec<String>,
     dof: usize,
+    /// Move negations outwards and into subtractions (see [`Builder::with_sign_folding`]).
+    signs: bool,
 }
 
 impl Builder {
@@ -184,6 +256,65 @@ impl Builder {
             params,
             dof,
             ..Builder::default()
+        }
+    }
+
+    /// Also folds signs: `a + (-b)` is `a - b`, `(-a) * b` is `-(a * b)`, `-(a - b)` is
+    /// `b - a`, so that a negation costs nothing where a sum absorbs it. Each rewrite is
+    /// exact in floating point (up to the sign of a zero). Off by default, so that the
+    /// closed-form programs keep their evaluation order bit for bit.
+    pub fn with_sign_folding(mut self) -> Builder {
+        self.signs = true;
+        self
+    }
+
+    /// Number of nodes so far (a measure of the work a lowering did).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether no node was pushed yet.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The rewrite of [`Builder::with_sign_folding`], if one applies.
+    fn fold_signs(&mut self, op: Op) -> Option<Id> {
+        let neg = |s: &Builder, id: Id| match s.op(id) {
+            Op::Neg(x) => Some(x),
+            _ => None,
+        };
+        match op {
+            Op::Add(a, b) => match (neg(self, a), neg(self, b)) {
+                (_, Some(y)) => Some(self.push(Op::Sub(a, y))),
+                (Some(x), None) => Some(self.push(Op::Sub(b, x))),
+                _ => None,
+            },
+            Op::Sub(a, b) => match (neg(self, a), neg(self, b)) {
+                (_, Some(y)) => Some(self.push(Op::Add(a, y))),
+                (Some(x), None) => {
+                    let s = self.push(Op::Add(x, b));
+                    Some(self.push(Op::Neg(s)))
+                }
+                _ => None,
+            },
+            Op::Mul(a, b) => match (neg(self, a), neg(self, b)) {
+                (Some(x), Some(y)) => Some(self.push(Op::Mul(x, y))),
+                (Some(x), None) => {
+                    let m = self.push(Op::Mul(x, b));
+                    Some(self.push(Op::Neg(m)))
+                }
+                (None, Some(y)) => {
+                    let m = self.push(Op::Mul(a, y));
+                    Some(self.push(Op::Neg(m)))
+                }
+                _ => None,
+            },
+            Op::Neg(a) => match self.op(a) {
+                Op::Sub(x, y) => Some(self.push(Op::Sub(y, x))),
+                _ => None,
+            },
+            _ => None,
         }
     }
 
@@ -218,6 +349,11 @@ impl Builder {
         if let Some(id) = self.fold(op) {
             return id;
         }
+        if self.signs {
+            if let Some(id) = self.fold_signs(op) {
+                return id;
+            }
+        }
         let k = key(&op);
         if let Some(&id) = self.index.get(&k) {
             return id;
@@ -236,7 +372,7 @@ impl Builder {
         let stage = match op {
             Op::Param(_) | Op::Const(_) => Stage::Params,
             Op::Q(_) => Stage::Config,
-            Op::Qd(_) => Stage::State,
+            Op::Qd(_) | Op::U(_) => Stage::State,
             _ => self.args_stage(&op),
         };
         let id = self.nodes.len() as Id;
@@ -301,7 +437,7 @@ impl Builder {
                 _ => None,
             },
             Op::Sign(a) => c(a).map(crate::codegen::sign).and_then(|v| lit(self, v)),
-            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::Const(_) => None,
+            Op::Param(_) | Op::Q(_) | Op::Qd(_) | Op::U(_) | Op::Const(_) => None,
         }
     }
 

@@ -28,11 +28,15 @@
 pub mod expand;
 pub mod ir;
 pub mod lower;
+pub mod recursive;
 pub mod rust;
+pub mod select;
+pub mod solve;
 pub mod tape;
 
 pub use expand::{ItemInfo, expand_fallback, expand_model};
-pub use ir::{Builder, Id, Node, Op, Output, Program, Stage};
+pub use ir::{Builder, Id, Node, Op, OpCounts, Output, Program, Stage};
+pub use select::{Choice, Strategy, choose};
 pub use tape::Tape;
 
 use crate::derive::Equations;
@@ -67,6 +71,54 @@ pub struct Programs {
     pub potential_energy: Program,
     /// Origins of the link frames 1..=N: `x1, y1, z1, x2, ...` (3N).
     pub joint_positions: Program,
+    /// tau = M(q) u + V + F + g with `u` = qdd ([`Op::U`]) (N).
+    pub inverse_dynamics: Program,
+    /// qdd = M^-1 (u - (V + F + g)) with `u` = tau ([`Op::U`]) (N), then the pivots of
+    /// M = L D L^T (N) and the diagonal of M (N), which tell whether M was positive definite.
+    pub forward_dynamics: Program,
+    /// The end effector's (last link frame's) rotation, row-major (9), then its origin (3).
+    pub end_effector_pose: Program,
+}
+
+impl Programs {
+    /// The programs by the names of the `Dynamics` functions they implement.
+    pub fn named(&self) -> [(&'static str, &Program); 13] {
+        [
+            ("mass_matrix", &self.mass_matrix),
+            ("other_effects", &self.other_effects),
+            ("coriolis_matrix", &self.coriolis_matrix),
+            ("gravity", &self.gravity),
+            ("friction", &self.friction),
+            ("friction_coefficients", &self.friction_coefficients),
+            ("terms", &self.terms),
+            ("kinetic_energy", &self.kinetic_energy),
+            ("potential_energy", &self.potential_energy),
+            ("joint_positions", &self.joint_positions),
+            ("inverse_dynamics", &self.inverse_dynamics),
+            ("forward_dynamics", &self.forward_dynamics),
+            ("end_effector_pose", &self.end_effector_pose),
+        ]
+    }
+
+    /// Mutable access by name (see [`Programs::named`]).
+    pub fn get_mut(&mut self, name: &str) -> Option<&mut Program> {
+        Some(match name {
+            "mass_matrix" => &mut self.mass_matrix,
+            "other_effects" => &mut self.other_effects,
+            "coriolis_matrix" => &mut self.coriolis_matrix,
+            "gravity" => &mut self.gravity,
+            "friction" => &mut self.friction,
+            "friction_coefficients" => &mut self.friction_coefficients,
+            "terms" => &mut self.terms,
+            "kinetic_energy" => &mut self.kinetic_energy,
+            "potential_energy" => &mut self.potential_energy,
+            "joint_positions" => &mut self.joint_positions,
+            "inverse_dynamics" => &mut self.inverse_dynamics,
+            "forward_dynamics" => &mut self.forward_dynamics,
+            "end_effector_pose" => &mut self.end_effector_pose,
+            _ => return None,
+        })
+    }
 }
 
 /// Output names and expressions of a square matrix, using M's symmetry when `symmetric`.
@@ -114,7 +166,78 @@ fn vector<'e>(prefix: &str, v: &'e [Expr]) -> Vec<(String, &'e Expr, Option<usiz
         .collect()
 }
 
-/// The programs for every function of the `Dynamics` trait.
+/// tau = M u + V + F + g and qdd = M^-1 (u - (V + F + g)) from the closed forms.
+fn closed_form_dynamics(eq: &Equations) -> (Program, Program) {
+    let n = eq.dof();
+    let lowered = |low: &mut Lowerer<'_>| {
+        let all = eq
+            .mass_matrix
+            .iter()
+            .flatten()
+            .chain(&eq.other_effects)
+            .chain(&eq.gravity)
+            .chain(&eq.friction);
+        low.choose_trig(all);
+        let mut m = vec![Vec::with_capacity(n); n];
+        for i in 0..n {
+            for j in 0..n {
+                let node = if j < i && eq.mass_matrix[i][j] == eq.mass_matrix[j][i] {
+                    m[j][i]
+                } else {
+                    low.expr(&eq.mass_matrix[i][j])
+                };
+                m[i].push(node);
+            }
+        }
+        let bias: Vec<Id> = (0..n)
+            .map(|i| {
+                let (v, g, f) = (
+                    low.expr(&eq.other_effects[i]),
+                    low.expr(&eq.gravity[i]),
+                    low.expr(&eq.friction[i]),
+                );
+                let s = low.b.add(v, f);
+                low.b.add(s, g)
+            })
+            .collect();
+        let u: Vec<Id> = (0..n).map(|i| low.b.push(Op::U(i as u16))).collect();
+        (m, bias, u)
+    };
+    let mut low = Lowerer::new(&eq.symbols);
+    let (m, bias, u) = lowered(&mut low);
+    let tau: Vec<Output> = (0..n)
+        .map(|i| {
+            let mut acc = bias[i];
+            for j in 0..n {
+                let p = low.b.mul(m[i][j], u[j]);
+                acc = low.b.add(acc, p);
+            }
+            Output {
+                name: format!("tau{}", i + 1),
+                node: acc,
+            }
+        })
+        .collect();
+    let id = low.b.finish(tau);
+    let mut low = Lowerer::new(&eq.symbols);
+    let (m, bias, u) = lowered(&mut low);
+    let rhs: Vec<Id> = (0..n).map(|i| low.b.sub(u[i], bias[i])).collect();
+    let (qdd, pivots) = solve::ldl_solve(&mut low.b, &m, &rhs);
+    let mut outs = Vec::new();
+    for (prefix, nodes) in [
+        ("qdd", qdd),
+        ("d", pivots),
+        ("mdiag", (0..n).map(|i| m[i][i]).collect()),
+    ] {
+        outs.extend(nodes.into_iter().enumerate().map(|(i, node)| Output {
+            name: format!("{prefix}{}", i + 1),
+            node,
+        }));
+    }
+    (id, low.b.finish(outs))
+}
+
+/// The programs for every function of the `Dynamics` trait, from the closed forms.
 pub fn program_for(eq: &Equations) -> Programs {
     let m = matrix("m", &eq.mass_matrix, true);
     let v = vector("v", &eq.other_effects);
@@ -137,7 +260,21 @@ pub fn program_for(eq: &Equations) -> Programs {
                 .map(move |(c, e)| (format!("{c}{}", i + 1), e, None))
         })
         .collect();
+    let (inverse_dynamics, forward_dynamics) = closed_form_dynamics(eq);
+    let mut pose: Vec<(String, &Expr, Option<usize>)> = Vec::new();
+    for (r, row) in eq.end_effector_rotation.iter().enumerate() {
+        for (c, e) in row.iter().enumerate() {
+            pose.push((format!("r{}{}", r + 1, c + 1), e, None));
+        }
+    }
+    let last = eq.joint_positions.last().expect("a model has joints");
+    for (a, e) in ["px", "py", "pz"].into_iter().zip(last) {
+        pose.push((a.to_owned(), e, None));
+    }
     Programs {
+        inverse_dynamics,
+        forward_dynamics,
+        end_effector_pose: build(eq, &pose),
         mass_matrix: build(eq, &m),
         other_effects: build(eq, &v),
         coriolis_matrix: build(eq, &matrix("cor", &eq.coriolis, false)),

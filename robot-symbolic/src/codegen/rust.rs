@@ -98,6 +98,8 @@ struct Emitter<'p> {
     p: &'p Program,
     names: Vec<Option<Ident>>,
     param: &'p dyn Fn(usize) -> TokenStream,
+    /// The name of the third input vector ([`Op::U`]).
+    u: Ident,
 }
 
 impl Emitter<'_> {
@@ -119,6 +121,11 @@ impl Emitter<'_> {
             Op::Qd(i) => {
                 let i = Literal::usize_unsuffixed(i as usize);
                 (quote!(qd[#i]), ATOM)
+            }
+            Op::U(i) => {
+                let i = Literal::usize_unsuffixed(i as usize);
+                let u = &self.u;
+                (quote!(#u[#i]), ATOM)
             }
             Op::Const(c) => float_prec(c),
             // Left-associative: the right operand needs parentheses at its own level, so
@@ -175,8 +182,13 @@ impl Emitter<'_> {
     }
 }
 
-/// Emits a program; `param(i)` is the expression reading parameter `i`.
-pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream) -> Body {
+/// Deepest inline expression before a node gets a `let` of its own (rustc and readers both
+/// prefer flat code).
+const MAX_INLINE_DEPTH: u32 = 10;
+
+/// Emits a program; `param(i)` is the expression reading parameter `i`, `u_name` the name of
+/// the third input vector (`qdd`, `tau`) if the program reads one.
+pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> Body {
     let uses = p.use_counts();
     let n = p.nodes.len();
     let mut sin_of = HashMap::new();
@@ -222,23 +234,36 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream) -> Body {
     let mut names: Vec<Option<Ident>> = vec![None; n];
     let mut temp = 0;
     let mut bound = Vec::new();
+    // Depth of each node's inline expression (0 when bound or a leaf).
+    let mut depth = vec![0u32; n];
     for (i, node) in p.nodes.iter().enumerate() {
         let is_trig = matches!(node.op, Op::Sin(_) | Op::Cos(_));
+        let inline_depth = 1 + node
+            .op
+            .args()
+            .map(|a| depth[a as usize])
+            .max()
+            .unwrap_or(0);
         let bind = match node.op {
             Op::Param(_) | Op::Const(_) => false,
-            Op::Q(_) | Op::Qd(_) => eff[i] >= 2,
+            Op::Q(_) | Op::Qd(_) | Op::U(_) => eff[i] >= 2,
             _ => {
                 eff[i] >= 2
                     || is_trig
+                    || inline_depth > MAX_INLINE_DEPTH
                     || (p.outputs.len() > 1 && out_name.contains_key(&(i as u32)))
             }
         };
         if !bind {
+            if !node.op.is_leaf() {
+                depth[i] = inline_depth;
+            }
             continue;
         }
         let base = match (node.op, out_name.get(&(i as u32)), &node.name) {
             (Op::Q(k), _, _) => format!("q{}", k + 1),
             (Op::Qd(k), _, _) => format!("qd{}", k + 1),
+            (Op::U(k), _, _) => format!("{u_name}{}", k + 1),
             (_, Some(o), _) => o.to_string(),
             (_, None, Some(h)) => h.clone(),
             _ => {
@@ -253,6 +278,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream) -> Body {
         p,
         names: vec![None; n],
         param,
+        u: Ident::new(u_name, Span::call_site()),
     };
     let mut stmts = TokenStream::new();
     let mut done = vec![false; n];

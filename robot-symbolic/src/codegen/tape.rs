@@ -25,7 +25,8 @@ enum Instr {
 ///
 /// Input layout (`inputs`, length [`Tape::input_len`]): the model parameters in
 /// [`Tape::params`] order (the model file's order; none when folded), then `q[0..N]`, then
-/// `qd[0..N]`. Outputs (length [`Tape::output_len`]) are in the program's output order
+/// `qd[0..N]`, then, for the programs that read a third vector ([`Op::U`]: the
+/// accelerations of inverse dynamics, the torques of forward dynamics), `u[0..N]`. Outputs (length [`Tape::output_len`]) are in the program's output order
 /// (see [`super::Programs`]). `scratch` must hold at least [`Tape::scratch_len`] values.
 ///
 /// The parameter-only part can be hoisted: [`Tape::eval_params`] once per parameter change,
@@ -38,8 +39,10 @@ pub struct Tape {
     param_loads: Vec<(u32, u32)>,
     /// (slot, value) for literals.
     consts: Vec<(u32, f64)>,
-    /// (slot, input index) for q and qd inputs.
+    /// (slot, input index) for q, qd and u inputs.
     state_loads: Vec<(u32, u32)>,
+    /// Whether the program reads the third input vector.
+    uses_u: bool,
     /// Instructions; the first `n_param_instrs` depend on parameters only.
     instrs: Vec<Instr>,
     n_param_instrs: usize,
@@ -65,6 +68,7 @@ impl Tape {
             param_loads: Vec::new(),
             consts: Vec::new(),
             state_loads: Vec::new(),
+            uses_u: p.nodes.iter().any(|n| matches!(n.op, Op::U(_))),
             instrs: Vec::new(),
             n_param_instrs: 0,
             outputs: p.outputs.iter().map(|o| o.node).collect(),
@@ -100,6 +104,10 @@ impl Tape {
                 }
                 Op::Qd(k) => {
                     t.state_loads.push((d, np + dof + k as u32));
+                    continue;
+                }
+                Op::U(k) => {
+                    t.state_loads.push((d, np + 2 * dof + k as u32));
                     continue;
                 }
                 Op::Const(c) => {
@@ -149,9 +157,14 @@ impl Tape {
         self.dof
     }
 
-    /// Length of `inputs`: parameters + 2N.
+    /// Length of `inputs`: parameters + 2N (+ N when the program reads `u`).
     pub fn input_len(&self) -> usize {
-        self.params.len() + 2 * self.dof
+        self.params.len() + if self.uses_u { 3 } else { 2 } * self.dof
+    }
+
+    /// Whether the program reads the third input vector `u`.
+    pub fn uses_u(&self) -> bool {
+        self.uses_u
     }
 
     /// Length of `outputs`.
@@ -179,11 +192,17 @@ impl Tape {
     /// # Panics
     /// If `inputs`, `outputs` or `scratch` is shorter than required.
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], scratch: &mut [f64]) {
-        let np = self.params.len();
+        let (np, n) = (self.params.len(), self.dof);
         self.eval_params(&inputs[..np], scratch);
+        let u = if self.uses_u {
+            &inputs[np + 2 * n..np + 3 * n]
+        } else {
+            &[]
+        };
         self.eval_state(
-            &inputs[np..np + self.dof],
-            &inputs[np + self.dof..np + 2 * self.dof],
+            &inputs[np..np + n],
+            &inputs[np + n..np + 2 * n],
+            u,
             outputs,
             scratch,
         );
@@ -211,12 +230,25 @@ impl Tape {
         run(&self.instrs[..self.n_param_instrs], scratch);
     }
 
-    /// Evaluates the state-dependent part at `q`, `qd` (each of length N), with `scratch`
-    /// prepared by [`Tape::eval_params`] (and not modified since by another tape).
-    pub fn eval_state(&self, q: &[f64], qd: &[f64], outputs: &mut [f64], scratch: &mut [f64]) {
+    /// Evaluates the state-dependent part at `q`, `qd` and `u` (each of length N; `u` may
+    /// be empty when [`Tape::uses_u`] is false), with `scratch` prepared by
+    /// [`Tape::eval_params`] (and not modified since by another tape).
+    pub fn eval_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        outputs: &mut [f64],
+        scratch: &mut [f64],
+    ) {
         assert!(
             q.len() >= self.dof && qd.len() >= self.dof,
             "tape: {} joints expected",
+            self.dof
+        );
+        assert!(
+            !self.uses_u || u.len() >= self.dof,
+            "tape: a third input vector of {} expected",
             self.dof
         );
         assert!(
@@ -225,9 +257,16 @@ impl Tape {
             self.outputs.len()
         );
         let np = self.params.len();
+        let n = self.dof;
         for &(d, k) in &self.state_loads {
             let k = k as usize - np;
-            scratch[d as usize] = if k < self.dof { q[k] } else { qd[k - self.dof] };
+            scratch[d as usize] = if k < n {
+                q[k]
+            } else if k < 2 * n {
+                qd[k - n]
+            } else {
+                u[k - 2 * n]
+            };
         }
         run(&self.instrs[self.n_param_instrs..], scratch);
         for (o, &s) in outputs.iter_mut().zip(&self.outputs) {

@@ -185,6 +185,8 @@ pub struct Equations {
     pub potential_energy: Expr,
     /// Origin of each link frame 1..=N in the base frame; the last one is the end effector.
     pub joint_positions: Vec<Vec3>,
+    /// Rotation of the last link frame (the end effector's) in the base frame.
+    pub end_effector_rotation: Mat3,
 }
 
 impl Equations {
@@ -243,6 +245,7 @@ impl Equations {
                     + &j.coulomb.mul(&Expr::var(Var::Sgn(i as u16)))
             })
             .collect();
+        let chain = arm.chain();
         Equations {
             name: arm.name.clone(),
             symbols: arm.symbols.clone(),
@@ -255,7 +258,8 @@ impl Equations {
             coriolis,
             kinetic_energy,
             potential_energy,
-            joint_positions: arm.chain().into_iter().map(|(_, p)| p).collect(),
+            joint_positions: chain.iter().map(|(_, p)| p.clone()).collect(),
+            end_effector_rotation: chain.last().expect("a model has joints").0.clone(),
         }
     }
 }

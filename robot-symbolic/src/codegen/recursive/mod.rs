@@ -1,0 +1,193 @@
+//! Recursive dynamics algorithms emitted straight into the SSA program ([`crate::codegen::ir`]),
+//! without expanding the equations into canonical sums.
+//!
+//! Each joint's geometry comes from its exactly lowered DH row ([`crate::derive::Arm`]), so
+//! that `alpha = pi/2` gives a cosine node that *is* the literal 0 and a sine that is 1,
+//! and a zero length, centre-of-mass component or product of inertia removes the
+//! products it enters. The algorithms then run over program nodes, and the [`Builder`]
+//! folds what a careful person folds by hand (zeros, ones, signs) and shares what is
+//! computed twice (hash-consing):
+//!
+//! - [`rnea`]: the Luh-Walker-Paul recursive Newton-Euler in body frames, for inverse
+//!   dynamics and its specializations V (qdd = 0, no gravity) and g (at rest); the
+//!   energies;
+//! - [`crba`]: the composite-rigid-body algorithm for M;
+//! - [`coriolis`]: the Christoffel-consistent Coriolis matrix in O(n^2) pairs, from world-frame
+//!   spatial quantities (composite inertias and the B(v) factor of Echeandia and Wensing
+//!   2021), and the world-frame kinematics (joint positions, end-effector pose);
+//! - forward dynamics: CRBA plus the bias forces plus the unrolled L D L^T solve of
+//!   [`crate::codegen::solve`].
+//!
+//! Link constants (first moments `m c`, inertias about the frame origin) are expressions
+//! of the parameters only: they land in the program's parameter stage, computed once per
+//! parameter change by a tape and folded to literals in the `folded` variant.
+
+pub mod coriolis;
+pub mod crba;
+pub mod programs;
+pub mod rnea;
+pub mod spatial;
+
+use crate::codegen::ir::{Builder, Id, Op, Output, Program};
+use crate::codegen::lower::Lowerer;
+use crate::derive::Arm;
+use crate::derive::vec3::{dot, scale};
+use crate::expr::Expr;
+use crate::model::{DhConvention, JointKind};
+use spatial::{Elementary, Rotation, Sym3, V3, VecOps};
+
+/// One link's geometry and inertia as program nodes.
+#[derive(Clone, Debug)]
+pub struct Link {
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// R_{i-1,i}: frame-i coordinates to frame-(i-1) coordinates.
+    pub rot: Rotation,
+    /// Standard DH: from origin i-1 to origin i in frame-i coordinates,
+    /// `[a, d sin(alpha), d cos(alpha)]`. Modified DH: origin i in frame i-1,
+    /// `[a, -d sin(alpha), d cos(alpha)]`.
+    pub offset: V3,
+    /// The joint axis in frame i: `[0, sin(alpha), cos(alpha)]` (standard, the axis is
+    /// z_{i-1} through origin i-1) or `[0, 0, 1]` (modified, z_i through origin i).
+    pub axis: V3,
+    /// Mass.
+    pub mass: Id,
+    /// First moment `m c` about origin i, frame-i axes.
+    pub h: V3,
+    /// Inertia about origin i, frame-i axes.
+    pub inertia: Sym3,
+    /// Viscous coefficient.
+    pub viscous: Id,
+    /// Coulomb coefficient.
+    pub coulomb: Id,
+}
+
+/// An arm's links as nodes of one program under construction.
+pub struct Chain<'a> {
+    /// Lowers the per-joint expressions and holds the builder.
+    pub low: Lowerer<'a>,
+    /// DH convention.
+    pub dh: DhConvention,
+    /// The links, base to tip.
+    pub links: Vec<Link>,
+    /// Acceleration of gravity in the base frame.
+    pub gravity: V3,
+}
+
+impl VecOps for Chain<'_> {
+    fn b(&mut self) -> &mut Builder {
+        &mut self.low.b
+    }
+}
+
+impl<'a> Chain<'a> {
+    /// Lowers the geometry and inertia of every link of `arm` into a fresh builder.
+    pub fn new(arm: &'a Arm) -> Chain<'a> {
+        let mut low = Lowerer::new(&arm.symbols);
+        low.b = std::mem::take(&mut low.b).with_sign_folding();
+        let mut links = Vec::with_capacity(arm.dof());
+        for j in &arm.joints {
+            let (ct, st) = (low.expr(&j.cos_theta), low.expr(&j.sin_theta));
+            let (ca, sa) = (low.expr(&j.cos_alpha), low.expr(&j.sin_alpha));
+            let rz = Elementary {
+                about_z: true,
+                c: ct,
+                s: st,
+            };
+            let rx = Elementary {
+                about_z: false,
+                c: ca,
+                s: sa,
+            };
+            let zero = Expr::zero();
+            let (offset, axis, rot) = match arm.dh {
+                DhConvention::Standard => (
+                    [j.a.clone(), j.d.mul(&j.sin_alpha), j.d.mul(&j.cos_alpha)],
+                    [zero.clone(), j.sin_alpha.clone(), j.cos_alpha.clone()],
+                    vec![rz, rx],
+                ),
+                DhConvention::Modified => (
+                    [j.a.clone(), -&j.d.mul(&j.sin_alpha), j.d.mul(&j.cos_alpha)],
+                    [zero.clone(), zero, Expr::int(1)],
+                    vec![rx, rz],
+                ),
+            };
+            // Inertia about the frame origin: I_c + m (|c|^2 1 - c c^T), exactly.
+            let c = &j.com;
+            let h = scale(&j.mass, c);
+            let cc = dot(c, c);
+            let mut inertia = [0; 6];
+            for (k, (r, s)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+                .into_iter()
+                .enumerate()
+            {
+                let mut e = j.inertia[r][s].clone();
+                let mut par = -&c[r].mul(&c[s]);
+                if r == s {
+                    par = &par + &cc;
+                }
+                e = &e + &j.mass.mul(&par);
+                inertia[k] = low.expr(&e);
+            }
+            links.push(Link {
+                kind: j.kind,
+                rot: Rotation(rot),
+                offset: offset.map(|e| low.expr(&e)),
+                axis: axis.map(|e| low.expr(&e)),
+                mass: low.expr(&j.mass),
+                h: h.map(|e| low.expr(&e)),
+                inertia,
+                viscous: low.expr(&j.viscous),
+                coulomb: low.expr(&j.coulomb),
+            });
+        }
+        let gravity = arm.gravity.clone().map(|e| low.expr(&e));
+        Chain {
+            low,
+            dh: arm.dh,
+            links,
+            gravity,
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The input nodes `q`, `qd` or `u` of every joint.
+    pub fn inputs(&mut self, op: fn(u16) -> Op) -> Vec<Id> {
+        (0..self.dof())
+            .map(|i| self.low.b.push(op(i as u16)))
+            .collect()
+    }
+
+    /// Friction torques `b qd + c sign(qd)`.
+    pub fn friction(&mut self, qd: &[Id]) -> Vec<Id> {
+        (0..self.dof())
+            .map(|i| {
+                let (bv, cv) = (self.links[i].viscous, self.links[i].coulomb);
+                let b = &mut self.low.b;
+                let s = b.push(Op::Sign(qd[i]));
+                b.name(s, format!("sgn{}", i + 1));
+                let (x, y) = (b.mul(bv, qd[i]), b.mul(cv, s));
+                b.add(x, y)
+            })
+            .collect()
+    }
+
+    /// Finishes the program with these named outputs.
+    pub fn finish(self, outputs: Vec<(String, Id)>) -> Program {
+        self.low.b.finish(
+            outputs
+                .into_iter()
+                .map(|(name, node)| Output { name, node })
+                .collect(),
+        )
+    }
+}
+
+/// `x + y` elementwise.
+pub(crate) fn add_all(b: &mut Builder, x: &[Id], y: &[Id]) -> Vec<Id> {
+    x.iter().zip(y).map(|(&p, &q)| b.add(p, q)).collect()
+}
