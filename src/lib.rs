@@ -15,7 +15,8 @@
 //! let g = arm.gravity(&q);
 //! let f = arm.friction(&qd);
 //! let tau = m * SVector::from([0.1, 0.2]) + v + f + g;
-//! assert_eq!(tau, arm.inverse_dynamics(&q, &qd, &SVector::from([0.1, 0.2])));
+//! let id = arm.inverse_dynamics(&q, &qd, &SVector::from([0.1, 0.2])); // one program
+//! assert!((tau - id).norm() < 1e-12);
 //! arm.params.m2 = 1.5; // change a parameter at run time: no rebuild
 //! assert!(arm.mass_matrix(&q)[(1, 1)] > m[(1, 1)]);
 //! ```

@@ -23,11 +23,11 @@
 use std::cell::RefCell;
 
 use nalgebra::{SMatrix, SVector, Vector3};
-use robot_symbolic::codegen::{Program, Tape, program_for};
+use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::{Program, Programs, Strategy, Tape, choose};
 use robot_symbolic::model::Model;
-use robot_symbolic::{Equations, Method, ParamMode};
 
-use crate::{Dynamics, Terms};
+use crate::{Dynamics, DynamicsError, Terms};
 
 /// Largest number of joints the command line dispatches run-time models to (`N` is a
 /// compile-time constant, so each count is a separate instantiation).
@@ -115,10 +115,22 @@ impl Kernel {
         qd: &SVector<f64, N>,
         read: impl FnOnce(&[f64]) -> R,
     ) -> R {
+        self.eval_u(q, qd, &[], read)
+    }
+
+    /// [`Kernel::eval`] with the third input vector (accelerations or torques).
+    #[inline]
+    fn eval_u<const N: usize, R>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        u: &[f64],
+        read: impl FnOnce(&[f64]) -> R,
+    ) -> R {
         let mut guard = self.buffers.borrow_mut();
         let Buffers { scratch, out } = &mut *guard;
         self.tape
-            .eval_state(q.as_slice(), qd.as_slice(), out, scratch);
+            .eval_state(q.as_slice(), qd.as_slice(), u, out, scratch);
         read(out)
     }
 }
@@ -135,10 +147,12 @@ struct Kernels {
     kinetic_energy: Kernel,
     potential_energy: Kernel,
     joint_positions: Kernel,
+    inverse_dynamics: Kernel,
+    forward_dynamics: Kernel,
 }
 
 impl Kernels {
-    fn all_mut(&mut self) -> [&mut Kernel; 10] {
+    fn all_mut(&mut self) -> [&mut Kernel; 12] {
         [
             &mut self.mass_matrix,
             &mut self.other_effects,
@@ -150,6 +164,8 @@ impl Kernels {
             &mut self.kinetic_energy,
             &mut self.potential_energy,
             &mut self.joint_positions,
+            &mut self.inverse_dynamics,
+            &mut self.forward_dynamics,
         ]
     }
 }
@@ -170,9 +186,15 @@ pub struct RuntimeModel<const N: usize> {
 }
 
 impl<const N: usize> RuntimeModel<N> {
-    /// Derives the equations of `model` (symbolic parameters, Newton-Euler) and compiles
+    /// Builds the programs of `model` (symbolic parameters; per function the cheaper of the
+    /// closed form and the recursion, the recursion alone for large arms) and compiles
     /// them into tapes; the parameters take the model's current values.
     pub fn new(model: &Model) -> Result<Self, RuntimeModelError> {
+        Self::with_strategy(model, Strategy::Auto)
+    }
+
+    /// [`RuntimeModel::new`] with a chosen [`Strategy`].
+    pub fn with_strategy(model: &Model, strategy: Strategy) -> Result<Self, RuntimeModelError> {
         if model.joints.len() != N {
             return Err(RuntimeModelError::WrongDof {
                 model: model.name.clone(),
@@ -180,28 +202,26 @@ impl<const N: usize> RuntimeModel<N> {
                 got: model.joints.len(),
             });
         }
-        let eq =
-            Equations::derive(model, &ParamMode::Symbolic, Method::NewtonEuler).map_err(|e| {
-                RuntimeModelError::Derivation {
-                    model: model.name.clone(),
-                    message: e.to_string(),
-                }
-            })?;
-        Self::from_equations(model, &eq)
+        let choice = choose(model, &ParamMode::Symbolic, strategy).map_err(|e| {
+            RuntimeModelError::Derivation {
+                model: model.name.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        Self::from_programs(model, &choice.programs)
     }
 
-    /// Compiles equations already derived from `model` with [`ParamMode::Symbolic`].
-    pub fn from_equations(model: &Model, eq: &Equations) -> Result<Self, RuntimeModelError> {
-        if eq.dof() != N {
+    /// Compiles programs built from `model` with [`ParamMode::Symbolic`].
+    pub fn from_programs(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
+        if ps.mass_matrix.dof != N {
             return Err(RuntimeModelError::WrongDof {
                 model: model.name.clone(),
                 expected: N,
-                got: eq.dof(),
+                got: ps.mass_matrix.dof,
             });
         }
         let names: Vec<String> = model.parameters.iter().map(|p| p.name.clone()).collect();
         let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-        let ps = program_for(eq);
         let k = |p: &Program| Kernel::new(p, &names);
         let kernels = Kernels {
             mass_matrix: k(&ps.mass_matrix)?,
@@ -214,10 +234,12 @@ impl<const N: usize> RuntimeModel<N> {
             kinetic_energy: k(&ps.kinetic_energy)?,
             potential_energy: k(&ps.potential_energy)?,
             joint_positions: k(&ps.joint_positions)?,
+            inverse_dynamics: k(&ps.inverse_dynamics)?,
+            forward_dynamics: k(&ps.forward_dynamics)?,
         };
         let mut arm = RuntimeModel {
             name: model.name.clone(),
-            joint_names: eq.symbols.joints.iter().map(|j| j.name.clone()).collect(),
+            joint_names: model.joints.iter().map(|j| j.name.clone()).collect(),
             param_names: names,
             param_values: values,
             kernels,
@@ -335,6 +357,36 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
             .eval(q, &SVector::zeros(), |o| {
                 std::array::from_fn(|i| Vector3::new(o[3 * i], o[3 * i + 1], o[3 * i + 2]))
             })
+    }
+
+    fn inverse_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        self.kernels
+            .inverse_dynamics
+            .eval_u(q, qd, qdd.as_slice(), vector::<N>)
+    }
+
+    fn forward_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, DynamicsError> {
+        let (qdd, pivots, diag) =
+            self.kernels
+                .forward_dynamics
+                .eval_u(q, qd, tau.as_slice(), |o| {
+                    (
+                        vector::<N>(o),
+                        std::array::from_fn(|i| o[N + i]),
+                        std::array::from_fn(|i| o[2 * N + i]),
+                    )
+                });
+        crate::forward::checked_accelerations(self, (q, qd, tau), qdd, pivots, diag)
     }
 
     fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Terms<N> {

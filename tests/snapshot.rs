@@ -18,6 +18,7 @@ fn generated(file: &str, folded: bool) -> String {
         folded: folded.then(Default::default),
         shown_path: path.clone(),
         include_path: path.clone(),
+        strategy: Default::default(),
     };
     let tokens = expand_model(&model, &item, &opts).unwrap();
     prettyplease::unparse(&syn::parse2(tokens).unwrap())

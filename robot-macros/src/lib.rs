@@ -10,7 +10,7 @@ extern crate proc_macro;
 use proc_macro2::{Span, TokenStream};
 use quote::{ToTokens, quote, quote_spanned};
 use robot_symbolic::codegen::expand::ExpandOptions;
-use robot_symbolic::codegen::{ItemInfo, expand_fallback, expand_model};
+use robot_symbolic::codegen::{ItemInfo, Strategy, expand_fallback, expand_model};
 use robot_symbolic::model::Model;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -47,18 +47,29 @@ fn with_item(err: TokenStream, item: TokenStream) -> TokenStream {
 struct Args {
     path: LitStr,
     folded: Option<HashMap<String, f64>>,
+    strategy: Strategy,
 }
 
 impl Parse for Args {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let path: LitStr = input.parse()?;
         let mut folded = None;
-        if input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
+        let mut strategy = Strategy::Auto;
+        while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let kw: syn::Ident = input.parse()?;
+            if kw == "strategy" {
+                input.parse::<Token![=]>()?;
+                let s: LitStr = input.parse()?;
+                strategy = s
+                    .value()
+                    .parse()
+                    .map_err(|e| syn::Error::new(s.span(), e))?;
+                continue;
+            }
             if kw != "folded" {
                 return Err(syn::Error::new(
                     kw.span(),
-                    "expected `folded` or `folded(name = value, ...)`",
+                    "expected `folded`, `folded(name = value, ...)` or `strategy = \"auto\" | \"closed-form\" | \"recursive\"`",
                 ));
             }
             let mut values = HashMap::new();
@@ -82,13 +93,16 @@ impl Parse for Args {
                 }
             }
             folded = Some(values);
-            input.parse::<Option<Token![,]>>()?;
         }
         if !input.is_empty() {
             return Err(input
                 .error("unexpected tokens: expected `\"path.toml\"` or `\"path.toml\", folded`"));
         }
-        Ok(Args { path, folded })
+        Ok(Args {
+            path,
+            folded,
+            strategy,
+        })
     }
 }
 
@@ -136,6 +150,7 @@ fn expand(args: Args, s: ItemStruct) -> TokenStream {
         folded: args.folded,
         shown_path: shown.clone(),
         include_path: include.clone(),
+        strategy: args.strategy,
     };
     match expand_model(&model, &info, &opts) {
         Ok(ts) => ts,

@@ -2,6 +2,8 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
+use crate::forward::{DynamicsError, generic_forward_dynamics};
+
 /// MATLAB's `sign`: -1, 0 or +1, with `sign(0) = 0`.
 ///
 /// Rust's `f64::signum(0.0)` is `1.0`, which would put a Coulomb torque on a joint at rest
@@ -91,6 +93,22 @@ pub trait Dynamics<const N: usize> {
     ) -> SVector<f64, N> {
         let t = self.terms(q, qd);
         t.mass_matrix * qdd + t.other_effects + t.friction + t.gravity
+    }
+
+    /// Forward dynamics with the model's own friction: qdd = M^-1 (tau - (V + F + g)).
+    ///
+    /// The default evaluates [`Dynamics::terms`] and solves by L D L^T
+    /// ([`crate::forward::solve_accelerations`]); generated arms override it with one
+    /// program that shares the trigonometry and link quantities between M and the
+    /// right-hand side. Errors (never NaN): non-finite inputs or terms, and a mass matrix
+    /// that is not symmetric positive definite.
+    fn forward_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, DynamicsError> {
+        generic_forward_dynamics(self, q, qd, tau)
     }
 }
 

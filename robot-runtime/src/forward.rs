@@ -109,7 +109,8 @@ fn check_finite<const R: usize, const C: usize>(
     }
 }
 
-/// Joint accelerations `qdd = M^-1 (tau - (V + F + g))` with the model's own friction.
+/// Joint accelerations `qdd = M^-1 (tau - (V + F + g))` with the model's own friction:
+/// [`Dynamics::forward_dynamics`] (the generated program of a `#[model]` arm).
 ///
 /// Errors (never NaN): non-finite `q`, `qd`, `tau` or model output, and a mass matrix that
 /// is not symmetric positive definite.
@@ -120,7 +121,7 @@ pub fn forward_dynamics<const N: usize, D: Dynamics<N> + ?Sized>(
     qd: &SVector<f64, N>,
     tau: &SVector<f64, N>,
 ) -> Result<SVector<f64, N>, DynamicsError> {
-    forward_dynamics_with(arm, q, qd, tau, FrictionModel::Exact)
+    arm.forward_dynamics(q, qd, tau)
 }
 
 /// [`forward_dynamics`] under a chosen [`FrictionModel`].
@@ -132,10 +133,25 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
     tau: &SVector<f64, N>,
     friction: FrictionModel,
 ) -> Result<SVector<f64, N>, DynamicsError> {
-    let mut terms = arm.terms(q, qd);
-    if let FrictionModel::Smooth { velocity_scale } = friction {
-        terms.friction = smooth_friction(arm, qd, velocity_scale);
+    match friction {
+        FrictionModel::Exact => arm.forward_dynamics(q, qd, tau),
+        // The arm's program applies its own law; trade it for the smooth one.
+        FrictionModel::Smooth { velocity_scale } => {
+            let swap = arm.friction(qd) - smooth_friction(arm, qd, velocity_scale);
+            arm.forward_dynamics(q, qd, &(tau + swap))
+        }
     }
+}
+
+/// The default of [`Dynamics::forward_dynamics`]: [`Dynamics::terms`], then the L D L^T
+/// solve of [`solve_accelerations`].
+pub fn generic_forward_dynamics<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, DynamicsError> {
+    let terms = arm.terms(q, qd);
     // Non-finite inputs propagate into the result (or fail the factorisation); only then is
     // it worth finding out which input was at fault.
     solve_accelerations(&terms, q, tau).map_err(|e| {
@@ -145,6 +161,42 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
             .err()
             .unwrap_or(e)
     })
+}
+
+/// The result of a generated forward-dynamics program: `qdd` when every pivot of
+/// M = L D L^T is above `N eps max(M_ii)` and `qdd` is finite (the checks of
+/// [`solve_accelerations`]), else the error the generic path reports.
+#[inline]
+pub fn checked_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    (q, qd, tau): (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
+    qdd: SVector<f64, N>,
+    pivots: [f64; N],
+    diag: [f64; N],
+) -> Result<SVector<f64, N>, DynamicsError> {
+    let max_diag = diag.iter().fold(0.0_f64, |acc, &d| acc.max(d));
+    let tiny = N as f64 * f64::EPSILON * max_diag;
+    if pivots.iter().all(|&d| d > tiny) && qdd.iter().all(|x| x.is_finite()) {
+        Ok(qdd)
+    } else {
+        Err(failed_accelerations(arm, q, qd, tau))
+    }
+}
+
+#[cold]
+fn failed_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+) -> DynamicsError {
+    match generic_forward_dynamics(arm, q, qd, tau) {
+        Err(e) => e,
+        // Rounding put the generic solve on the other side of the threshold.
+        Ok(_) => DynamicsError::NotPositiveDefinite {
+            q: q.iter().copied().collect(),
+        },
+    }
 }
 
 /// The accelerations for already evaluated terms: `M^-1 (tau - (V + F + g))` by an

@@ -168,10 +168,14 @@ fn oracle_matches_the_symbolic_derivation_on_small_arms() {
     let mut worst = Worst::default();
     let mut arms = 0;
     let mut rng = Rng::new(7);
-    for n in 1..=4usize {
+    for n in 1..=5usize {
         for dh in CONVENTIONS {
             for with_prismatic in [false, true] {
-                let seeds = if n <= 2 { 0..4u64 } else { 0..3 };
+                let seeds = match n {
+                    1 | 2 => 0..5u64,
+                    3 | 4 => 0..4,
+                    _ => 0..1,
+                };
                 for seed in seeds {
                     let text = random_arm_toml(1000 + seed, n, dh, with_prismatic);
                     let model = parse(&text);
@@ -352,7 +356,11 @@ fn internal_checks(worst: &mut Worst, arm: &NumArm, seed: u64, text: &str) {
 
     // T from link velocities = 1/2 qd^T M qd.
     let t = arm.kinetic_energy(&q, &qd);
-    let t_m = 0.5 * qd.iter().zip(mat_vec(&m, &qd)).map(|(a, b)| a * b).sum::<f64>();
+    let t_m = 0.5
+        * qd.iter()
+            .zip(mat_vec(&m, &qd))
+            .map(|(a, b)| a * b)
+            .sum::<f64>();
     let e = (t - t_m).abs() / t_m.abs().max(f64::MIN_POSITIVE);
     worst.see("T vs 1/2 qd'M qd", e);
     assert!(e < 1e-12, "T {t} vs 1/2 qd'M qd {t_m}: {}", ctx());
@@ -454,7 +462,9 @@ fn internal_checks(worst: &mut Worst, arm: &NumArm, seed: u64, text: &str) {
     // Power balance along q(t) = q + t qd + t^2/2 qdd: d(T + P)/dt = qd . (tau - F).
     let rate = derivative(
         |s| {
-            let qs: Vec<f64> = (0..n).map(|i| q[i] + s * qd[i] + 0.5 * s * s * qdd[i]).collect();
+            let qs: Vec<f64> = (0..n)
+                .map(|i| q[i] + s * qd[i] + 0.5 * s * s * qdd[i])
+                .collect();
             let qds: Vec<f64> = (0..n).map(|i| qd[i] + s * qdd[i]).collect();
             vec![arm.kinetic_energy(&qs, &qds) + arm.potential_energy(&qs)]
         },
@@ -582,7 +592,9 @@ fn the_two_conventions_on_one_pendulum() {
         for arm in [&std_arm, &mod_arm] {
             assert!((arm.mass_matrix(&[q])[0][0] - want_m).abs() < 1e-14);
             assert!((arm.gravity(&[q])[0] - want_g).abs() < 1e-13);
-            assert!((arm.forward_dynamics(&[q], &[0.0], &[0.0])[0] + want_g / want_m).abs() < 1e-13);
+            assert!(
+                (arm.forward_dynamics(&[q], &[0.0], &[0.0])[0] + want_g / want_m).abs() < 1e-13
+            );
         }
     }
     // A prismatic joint straight up: g = m g, independent of q.
@@ -597,7 +609,11 @@ fn the_two_conventions_on_one_pendulum() {
 fn spatial_inertia_about_the_origin() {
     // Kinetic energy of a body spinning about the origin equals the parallel-axis value.
     let c = [0.1, -0.2, 0.3];
-    let ic = [[0.02, 0.001, 0.0], [0.001, 0.03, -0.002], [0.0, -0.002, 0.04]];
+    let ic = [
+        [0.02, 0.001, 0.0],
+        [0.001, 0.03, -0.002],
+        [0.0, -0.002, 0.04],
+    ];
     let inertia = spatial_inertia(1.7, c, &ic);
     let v = [0.3, -0.1, 0.5, 0.2, 0.4, -0.6];
     let iv: [f64; 6] = std::array::from_fn(|r| (0..6).map(|k| inertia[r][k] * v[k]).sum());
@@ -608,12 +624,19 @@ fn spatial_inertia_about_the_origin() {
         v[5] + w[0] * c[1] - w[1] * c[0],
     ];
     let t_classical = 0.5 * 1.7 * (vc[0] * vc[0] + vc[1] * vc[1] + vc[2] * vc[2])
-        + 0.5 * (0..3).map(|i| (0..3).map(|j| w[i] * ic[i][j] * w[j]).sum::<f64>()).sum::<f64>();
+        + 0.5
+            * (0..3)
+                .map(|i| (0..3).map(|j| w[i] * ic[i][j] * w[j]).sum::<f64>())
+                .sum::<f64>();
     assert!((0.5 * dot6(&v, &iv) - t_classical).abs() < 1e-15);
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn aba_inverts_rnea_on_arbitrary_arms(arm in arb_arm(1..=10)) {

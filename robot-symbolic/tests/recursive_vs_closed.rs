@@ -37,7 +37,9 @@ fn check(path: &str, mode: ParamMode, states: usize) {
     let model = load(path);
     let n = model.joints.len();
     let rec = choose(&model, &mode, Strategy::Recursive).unwrap().programs;
-    let cf = choose(&model, &mode, Strategy::ClosedForm).unwrap().programs;
+    let cf = choose(&model, &mode, Strategy::ClosedForm)
+        .unwrap()
+        .programs;
     let params: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     // (name, state, recursive outputs, closed-form outputs)
@@ -50,10 +52,7 @@ fn check(path: &str, mode: ParamMode, states: usize) {
         };
         let (q, qd, u) = (v(3.0), v(2.0), v(2.0));
         for ((name, r), (_, c)) in rec.named().into_iter().zip(cf.named()) {
-            let (a, b) = (
-                eval(r, &params, &q, &qd, &u),
-                eval(c, &params, &q, &qd, &u),
-            );
+            let (a, b) = (eval(r, &params, &q, &qd, &u), eval(c, &params, &q, &qd, &u));
             assert_eq!(a.len(), b.len(), "{path} {name}");
             results.push((name, (q.clone(), qd.clone(), u.clone()), a, b));
         }

@@ -3,6 +3,9 @@
 use super::args::CliError;
 use super::load_model;
 use clap::{Args, ValueEnum};
+use robot_symbolic::codegen::listing::listing;
+use robot_symbolic::codegen::select::closed_form_pays;
+use robot_symbolic::codegen::{Strategy, choose};
 use robot_symbolic::{Equations, Method, ParamMode, report};
 use std::path::PathBuf;
 
@@ -15,6 +18,9 @@ pub enum Format {
     Latex,
     /// JSON for programs; formulas in a syntax `Expr::parse` reads back.
     Json,
+    /// The generated programs (closed form or recursion, as compiled) as numbered
+    /// assignments, with their operation counts; works for arms of any size.
+    Program,
 }
 
 /// Arguments of `derive`.
@@ -36,6 +42,9 @@ pub struct DeriveArgs {
     /// Fold every parameter into its value.
     #[arg(long)]
     pub fold: bool,
+    /// Derive the expanded closed form even of an arm too large for it (slow).
+    #[arg(long)]
+    pub expand: bool,
 }
 
 /// Derivation method.
@@ -60,9 +69,34 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         MethodArg::NewtonEuler => Method::NewtonEuler,
         MethodArg::Lagrange => Method::Lagrange,
     };
+    if let Format::Program = a.format {
+        let choice = choose(&model, &mode, Strategy::Auto)
+            .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
+        let mut out = String::new();
+        for (name, p) in choice.programs.named() {
+            let how = if choice.closed_form.contains(&name) {
+                "closed form"
+            } else {
+                "recursive"
+            };
+            out.push_str(&listing(p, &format!("{name} ({how})")));
+            out.push('\n');
+        }
+        print!("{out}");
+        return Ok(());
+    }
+    if !closed_form_pays(&model) && !a.expand {
+        return Err(CliError::input(format!(
+            "{}: {} joints with full inertia tensors: the expanded closed form is too large to print (hundreds of thousands of terms); \
+             `derive --format program` prints the generated recursion, `--expand` derives the closed form anyway",
+            a.model.display(),
+            model.joints.len()
+        )));
+    }
     let eq = Equations::derive(&model, &mode, method)
         .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
     let out = match a.format {
+        Format::Program => unreachable!("handled above"),
         Format::Text => report::text(&eq),
         Format::Latex => report::latex(&eq),
         Format::Json => {

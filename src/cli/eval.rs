@@ -1,11 +1,14 @@
-//! `robot-sim eval`: the derived equations of a model file at one state, as JSON.
+//! `robot-sim eval`: the equations of a model file at one state, as JSON.
+//!
+//! Evaluated through the same programs the `#[model]` macro compiles (the cheaper of the
+//! closed form and the recursion per function), interpreted as tapes over plain slices,
+//! so any number of joints works without a compile-time joint count.
 
 use super::args::{CliError, list, settings};
 use super::load_model;
 use clap::Args;
-use nalgebra::{DMatrix, DVector};
-use robot_symbolic::expr::{EvalContext, TrigCache};
-use robot_symbolic::{Equations, Expr, Method, ParamMode};
+use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::{Program, Strategy, choose};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -35,66 +38,111 @@ pub struct EvalArgs {
     pub set: Vec<String>,
 }
 
+/// Inputs of every tape: parameter values by name, and the state.
+struct State<'a> {
+    params: &'a dyn Fn(&str) -> f64,
+    q: &'a [f64],
+    qd: &'a [f64],
+}
+
+impl State<'_> {
+    fn run(&self, p: &Program, u: &[f64]) -> Vec<f64> {
+        let tape = p.tape();
+        let mut inputs: Vec<f64> = tape.params().iter().map(|n| (self.params)(n)).collect();
+        inputs.extend_from_slice(self.q);
+        inputs.extend_from_slice(self.qd);
+        if tape.uses_u() {
+            inputs.extend_from_slice(u);
+        }
+        let mut out = vec![0.0; tape.output_len()];
+        let mut scratch = vec![0.0; tape.scratch_len()];
+        tape.eval(&inputs, &mut out, &mut scratch);
+        out
+    }
+}
+
+fn rows(v: &[f64], n: usize) -> Vec<Vec<f64>> {
+    v.chunks(n).map(<[f64]>::to_vec).collect()
+}
+
 /// Runs `eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
-    let model = load_model(&a.model)?;
+    let mut model = load_model(&a.model)?;
     let n = model.joints.len();
     let q = list(&a.q, n, "--q")?;
     let qd = list(&a.qd, n, "--qd")?;
     let tau = a.tau.as_deref().map(|t| list(t, n, "--tau")).transpose()?;
     let qdd = a.qdd.as_deref().map(|t| list(t, n, "--qdd")).transpose()?;
-    let set = settings(&a.set)?;
-    // Exact derivation with the parameter values folded in, then one numeric evaluation.
-    let eq = Equations::derive(&model, &ParamMode::Folded(set), Method::NewtonEuler)
+    let mut set: Vec<_> = settings(&a.set)?.into_iter().collect();
+    set.sort_by(|x, y| x.0.cmp(&y.0));
+    for (name, v) in set {
+        model
+            .set_parameter(&name, v)
+            .map_err(|e| CliError::input(format!("--set {name}: {e}")))?;
+    }
+    let choice = choose(&model, &ParamMode::Symbolic, Strategy::Auto)
         .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
-    let (params, const_angles) = eq
-        .symbols
-        .values(&Default::default())
-        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
-    let ctx = EvalContext {
-        params,
-        const_angles,
-        q,
-        qd,
+    let ps = &choice.programs;
+    let values = model.parameter_map();
+    let lookup = |name: &str| values.get(name).copied().unwrap_or(f64::NAN);
+    let st = State {
+        params: &lookup,
+        q: &q,
+        qd: &qd,
     };
-    let mut cache = TrigCache::default();
-    let mut ev = |e: &Expr| e.eval_cached(&ctx, &mut cache);
-    let m = DMatrix::from_fn(n, n, |i, j| ev(&eq.mass_matrix[i][j]));
-    let v = DVector::from_iterator(n, eq.other_effects.iter().map(&mut ev));
-    let g = DVector::from_iterator(n, eq.gravity.iter().map(&mut ev));
-    let f = DVector::from_iterator(n, eq.friction.iter().map(&mut ev));
-    let c = DMatrix::from_fn(n, n, |i, j| ev(&eq.coriolis[i][j]));
-    let rows = |m: &DMatrix<f64>| {
-        (0..m.nrows())
-            .map(|i| m.row(i).iter().copied().collect::<Vec<_>>())
-            .collect::<Vec<_>>()
-    };
+    let pose = st.run(&ps.end_effector_pose, &[]);
     let mut out = json!({
-        "model": eq.name,
-        "q": ctx.q,
-        "qd": ctx.qd,
-        "M": rows(&m),
-        "V": v.as_slice(),
-        "g": g.as_slice(),
-        "F": f.as_slice(),
-        "C": rows(&c),
-        "kinetic_energy": ev(&eq.kinetic_energy),
-        "potential_energy": ev(&eq.potential_energy),
+        "model": model.name,
+        "q": q,
+        "qd": qd,
+        "M": rows(&st.run(&ps.mass_matrix, &[]), n),
+        "V": st.run(&ps.other_effects, &[]),
+        "g": st.run(&ps.gravity, &[]),
+        "F": st.run(&ps.friction, &[]),
+        "C": rows(&st.run(&ps.coriolis_matrix, &[]), n),
+        "kinetic_energy": st.run(&ps.kinetic_energy, &[])[0],
+        "potential_energy": st.run(&ps.potential_energy, &[])[0],
+        "ee_position": &pose[9..12],
+        "ee_rotation": rows(&pose[..9], 3),
     });
     if let Some(tau) = tau {
-        let rhs = DVector::from_vec(tau) - (&v + &f + &g);
-        let chol = m.clone().cholesky().ok_or_else(|| {
-            CliError::input("M(q) is not positive definite at this state: the forward dynamics is undefined (massless chain?)")
-        })?;
-        out["qdd"] = json!(chol.solve(&rhs).as_slice());
+        let o = st.run(&ps.forward_dynamics, &tau);
+        let max_diag = o[2 * n..].iter().fold(0.0_f64, |m, &d| m.max(d));
+        let tiny = n as f64 * f64::EPSILON * max_diag;
+        if !o[n..2 * n].iter().all(|&d| d > tiny) {
+            return Err(CliError::input(
+                "M(q) is not positive definite at this state: the forward dynamics is undefined (massless chain?)",
+            ));
+        }
+        out["qdd"] = json!(&o[..n]);
     }
     if let Some(qdd) = qdd {
-        let t = &m * DVector::from_vec(qdd) + &v + &f + &g;
-        out["tau"] = json!(t.as_slice());
+        out["tau"] = json!(st.run(&ps.inverse_dynamics, &qdd));
+    }
+    // A non-finite number is no answer (serde_json would print it as null).
+    if let Some(obj) = out.as_object() {
+        for (key, v) in obj {
+            if !all_finite(v) {
+                return Err(CliError::input(format!(
+                    "{}: `{key}` is not finite at this state and these parameters",
+                    a.model.display()
+                )));
+            }
+        }
     }
     println!(
         "{}",
         serde_json::to_string_pretty(&out).expect("JSON of numbers")
     );
     Ok(())
+}
+
+/// Whether every number in a JSON value is finite (serde_json turns NaN into null).
+fn all_finite(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => false,
+        serde_json::Value::Number(x) => x.as_f64().is_some_and(f64::is_finite),
+        serde_json::Value::Array(xs) => xs.iter().all(all_finite),
+        _ => true,
+    }
 }

@@ -27,6 +27,7 @@
 
 pub mod expand;
 pub mod ir;
+pub mod listing;
 pub mod lower;
 pub mod recursive;
 pub mod rust;

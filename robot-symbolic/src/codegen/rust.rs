@@ -19,6 +19,8 @@ pub struct Body {
     pub uses_q: bool,
     /// Whether `qd` is read.
     pub uses_qd: bool,
+    /// Whether the third input vector is read.
+    pub uses_u: bool,
 }
 
 const KEYWORDS: &[&str] = &[
@@ -238,12 +240,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
     let mut depth = vec![0u32; n];
     for (i, node) in p.nodes.iter().enumerate() {
         let is_trig = matches!(node.op, Op::Sin(_) | Op::Cos(_));
-        let inline_depth = 1 + node
-            .op
-            .args()
-            .map(|a| depth[a as usize])
-            .max()
-            .unwrap_or(0);
+        let inline_depth = 1 + node.op.args().map(|a| depth[a as usize]).max().unwrap_or(0);
         let bind = match node.op {
             Op::Param(_) | Op::Const(_) => false,
             Op::Q(_) | Op::Qd(_) | Op::U(_) => eff[i] >= 2,
@@ -323,10 +320,16 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
         .iter()
         .enumerate()
         .any(|(i, nd)| matches!(nd.op, Op::Qd(_)) && uses[i] > 0);
+    let uses_u = p
+        .nodes
+        .iter()
+        .enumerate()
+        .any(|(i, nd)| matches!(nd.op, Op::U(_)) && uses[i] > 0);
     Body {
         stmts,
         outputs,
         uses_q,
         uses_qd,
+        uses_u,
     }
 }

@@ -3,7 +3,7 @@
 use super::{Programs, program_for, recursive};
 use crate::derive::{Arm, Equations, Method};
 use crate::model::Model;
-use crate::symbols::{LowerError, ParamMode};
+use crate::symbols::{LowerError, ParamMode, Symbols};
 
 /// How the programs are chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -42,6 +42,8 @@ pub struct Choice {
     pub closed_form: Vec<&'static str>,
     /// The closed-form equations, when they were derived.
     pub equations: Option<Equations>,
+    /// The symbols of the derivation (parameters, folded values, joints).
+    pub symbols: Symbols,
 }
 
 /// Largest arm whose closed form the automatic strategy derives. The expanded sums grow
@@ -85,6 +87,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
             programs: rec(),
             closed_form: Vec::new(),
             equations: None,
+            symbols: arm.symbols.clone(),
         },
         Strategy::ClosedForm => {
             let (programs, eq) = closed();
@@ -93,12 +96,14 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
                 programs,
                 closed_form,
                 equations: Some(eq),
+                symbols: arm.symbols.clone(),
             }
         }
         Strategy::Auto if !closed_form_pays(model) => Choice {
             programs: rec(),
             closed_form: Vec::new(),
             equations: None,
+            symbols: arm.symbols.clone(),
         },
         Strategy::Auto => {
             let (cf, eq) = closed();
@@ -116,6 +121,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
                 programs,
                 closed_form,
                 equations: Some(eq),
+                symbols: arm.symbols.clone(),
             }
         }
     })

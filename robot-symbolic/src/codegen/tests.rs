@@ -173,8 +173,8 @@ fn hoisted_parameters_give_the_same_outputs() {
     tape.eval(&inputs, &mut a, &mut scratch);
     scratch.fill(f64::NAN);
     tape.eval_params(&params, &mut scratch);
-    tape.eval_state(&q, &qd, &mut b, &mut scratch);
-    tape.eval_state(&q, &qd, &mut b, &mut scratch);
+    tape.eval_state(&q, &qd, &[], &mut b, &mut scratch);
+    tape.eval_state(&q, &qd, &[], &mut b, &mut scratch);
     assert_eq!(a, b);
     assert!(a.iter().all(|x| x.is_finite()));
 }

@@ -176,7 +176,7 @@ impl Pose {
     }
 
     /// The Plücker motion transform from A coordinates to B coordinates, ^B X_A.
-    pub fn to_plucker(&self) -> Xform {
+    pub fn to_plucker(self) -> Xform {
         Xform {
             e: transpose3(&self.rot),
             r: self.pos,
@@ -209,10 +209,6 @@ fn add6(a: &V6, b: &V6) -> V6 {
     std::array::from_fn(|k| a[k] + b[k])
 }
 
-fn sub6(a: &V6, b: &V6) -> V6 {
-    std::array::from_fn(|k| a[k] - b[k])
-}
-
 fn scale6(s: f64, a: &V6) -> V6 {
     std::array::from_fn(|k| s * a[k])
 }
@@ -229,21 +225,6 @@ pub fn crf(v: &V6, f: &V6) -> V6 {
     let (w, vo) = (top(v), bottom(v));
     let (n, fo) = (top(f), bottom(f));
     sv(add3(cross(w, n), cross(vo, fo)), cross(w, fo))
-}
-
-/// The 6x6 matrix of `m -> v x m`.
-fn crm_matrix(v: &V6) -> M6 {
-    let mut out = [[0.0; 6]; 6];
-    for (c, col) in (0..6).map(|c| {
-        let mut e = [0.0; 6];
-        e[c] = 1.0;
-        (c, crm(v, &e))
-    }) {
-        for r in 0..6 {
-            out[r][c] = col[r];
-        }
-    }
-    out
 }
 
 fn mat6_vec(m: &M6, v: &V6) -> V6 {
@@ -275,16 +256,6 @@ fn add_mat6(a: &M6, b: &M6) -> M6 {
     for i in 0..6 {
         for j in 0..6 {
             out[i][j] += b[i][j];
-        }
-    }
-    out
-}
-
-fn sub_mat6(a: &M6, b: &M6) -> M6 {
-    let mut out = *a;
-    for i in 0..6 {
-        for j in 0..6 {
-            out[i][j] -= b[i][j];
         }
     }
     out
@@ -620,10 +591,7 @@ impl NumArm {
             let (x, s) = &kin[i];
             let vj = scale6(qd[i], s);
             let v = add6(&x.motion(&v_prev), &vj);
-            let a = add6(
-                &add6(&x.motion(&a_prev), &scale6(qdd[i], s)),
-                &crm(&v, &vj),
-            );
+            let a = add6(&add6(&x.motion(&a_prev), &scale6(qdd[i], s)), &crm(&v, &vj));
             let inertia = self.link_inertia(i);
             let iv = mat6_vec(&inertia, &v);
             forces.push(add6(&mat6_vec(&inertia, &a), &crf(&v, &iv)));
@@ -980,7 +948,10 @@ pub fn max_abs(v: &[f64]) -> f64 {
 /// max |a - b| / max(|b|_inf, floor): a norm-wise relative error.
 pub fn rel_err(a: &[f64], b: &[f64], floor: f64) -> f64 {
     assert_eq!(a.len(), b.len());
-    let diff = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     diff / max_abs(b).max(floor)
 }
 
@@ -1005,5 +976,8 @@ pub fn derivative<F: FnMut(f64) -> Vec<f64>>(mut f: F, h: f64) -> Vec<f64> {
     // Richardson: D(h/2) + (D(h/2) - D(h)) / 3 removes h^2; then the h^4 term.
     let r1: Vec<f64> = d1.iter().zip(&d2).map(|(a, b)| b + (b - a) / 3.0).collect();
     let r2: Vec<f64> = d2.iter().zip(&d4).map(|(a, b)| b + (b - a) / 3.0).collect();
-    r1.iter().zip(&r2).map(|(a, b)| b + (b - a) / 15.0).collect()
+    r1.iter()
+        .zip(&r2)
+        .map(|(a, b)| b + (b - a) / 15.0)
+        .collect()
 }

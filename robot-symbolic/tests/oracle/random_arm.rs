@@ -77,7 +77,10 @@ impl Rng {
 /// written is what every reader of the file (oracle and symbolic core) sees.
 fn num(x: f64, digits: usize) -> String {
     let s = format!("{x:.digits$}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         "0".to_owned()
     } else {
         s
@@ -189,16 +192,20 @@ pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String
         }
     };
 
-    let mut kinds: Vec<bool> = (0..n)
-        .map(|_| prismatic && rng.chance(1.0 / 3.0))
-        .collect();
+    let mut kinds: Vec<bool> = (0..n).map(|_| prismatic && rng.chance(1.0 / 3.0)).collect();
     if prismatic && !kinds.contains(&true) {
         let k = rng.below(n);
         kinds[k] = true;
     }
     // Which joints get a symbolic mass (joint 1 usually), and whether a symbolic twist.
     let mass_params: Vec<bool> = (0..n)
-        .map(|i| if i == 0 { rng.chance(0.7) } else { rng.chance(0.25) })
+        .map(|i| {
+            if i == 0 {
+                rng.chance(0.7)
+            } else {
+                rng.chance(0.25)
+            }
+        })
         .collect();
     let twist_joint = rng.chance(0.3).then(|| rng.below(n));
 
@@ -219,8 +226,8 @@ pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String
             }
         };
         // a and d: zero, a decimal, or a length parameter.
-        let length = |rng: &mut Rng, params: &mut Vec<(String, String)>, which: &str| {
-            match rng.below(6) {
+        let length =
+            |rng: &mut Rng, params: &mut Vec<(String, String)>, which: &str| match rng.below(6) {
                 0 | 1 => "0".to_owned(),
                 2 => {
                     let name = format!("{which}{number}");
@@ -228,8 +235,7 @@ pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String
                     quoted(&name)
                 }
                 _ => signed(rng, 0.05, 0.6),
-            }
-        };
+            };
         let a = length(&mut rng, &mut params, "l");
         let d = length(&mut rng, &mut params, "h");
         let theta = match rng.below(5) {
@@ -282,7 +288,11 @@ pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String
 
     let mut out = format!(
         "# Random arm: seed {seed}, {n} joints, {dh} DH{}.\nname = \"random_{seed}\"\ndh = \"{dh}\"\ngravity = {gravity}\n\n[parameters]\n",
-        if prismatic { ", with prismatic joints" } else { "" }
+        if prismatic {
+            ", with prismatic joints"
+        } else {
+            ""
+        }
     );
     for (name, value) in &params {
         let _ = writeln!(out, "{name} = {value}");

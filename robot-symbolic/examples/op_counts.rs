@@ -1,0 +1,75 @@
+//! Operation counts and generation times of the programs, closed form against recursion.
+//!
+//! `cargo run --release -p robot-symbolic --example op_counts [MODEL.toml ...]`; with no
+//! argument, the repository's arms and the first n joints of the 20-joint chain.
+
+use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::{Strategy, choose, select::closed_form_pays};
+use robot_symbolic::model::Model;
+use std::time::Instant;
+
+fn report(label: &str, model: &Model) {
+    for (mode_name, mode) in [
+        ("params", ParamMode::Symbolic),
+        ("folded", ParamMode::Folded(Default::default())),
+    ] {
+        let t0 = Instant::now();
+        let rec = choose(model, &mode, Strategy::Recursive).unwrap();
+        let t_rec = t0.elapsed().as_secs_f64();
+        let cf = closed_form_pays(model).then(|| {
+            let t0 = Instant::now();
+            let c = choose(model, &mode, Strategy::ClosedForm).unwrap();
+            (c, t0.elapsed().as_secs_f64())
+        });
+        println!(
+            "{label} ({} joints, {mode_name}): recursive programs in {:.3} s{}",
+            model.joints.len(),
+            t_rec,
+            cf.as_ref()
+                .map(|(_, t)| format!(", closed form in {t:.3} s"))
+                .unwrap_or_default()
+        );
+        for (name, p) in rec.programs.named() {
+            let c = cf.as_ref().map(|(c, _)| {
+                c.programs
+                    .named()
+                    .into_iter()
+                    .find(|(n, _)| *n == name)
+                    .unwrap()
+                    .1
+                    .op_counts()
+            });
+            println!(
+                "  {name:22} recursive {:>6} ({}){}",
+                p.op_counts().total(),
+                p.op_counts(),
+                c.map(|c| format!("   closed form {:>6} ({c})", c.total()))
+                    .unwrap_or_default()
+            );
+        }
+    }
+}
+
+fn main() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let files: Vec<String> = if args.is_empty() {
+        [
+            "models/planar_2r.toml",
+            "models/planar_3r.toml",
+            "examples/models/puma560.toml",
+            "examples/models/panda.toml",
+            "examples/models/chain12.toml",
+            "examples/models/chain20.toml",
+        ]
+        .iter()
+        .map(|f| format!("{root}/{f}"))
+        .collect()
+    } else {
+        args
+    };
+    for f in &files {
+        let model = Model::load(std::path::Path::new(f)).unwrap().model;
+        report(f.rsplit('/').next().unwrap_or(f), &model);
+    }
+}
