@@ -98,7 +98,8 @@ const ATOM: u8 = 4;
 
 struct Emitter<'p> {
     p: &'p Program,
-    names: Vec<Option<Ident>>,
+    /// How each computed node is read: its local, or its slot of the temporaries array.
+    names: Vec<Option<TokenStream>>,
     param: &'p dyn Fn(usize) -> TokenStream,
     /// The name of the third input vector ([`Op::U`]).
     u: Ident,
@@ -187,6 +188,12 @@ impl Emitter<'_> {
 /// Deepest inline expression before a node gets a `let` of its own (rustc and readers both
 /// prefer flat code).
 const MAX_INLINE_DEPTH: u32 = 10;
+
+/// Most `let` statements in one function: each opens a lexical scope nested in the
+/// previous one, and LLVM's debug-info writer recurses through that nesting (a 20-joint
+/// Coriolis matrix of ~10,000 locals overflows its stack). Beyond this, temporaries go
+/// to slots of one local array, which the optimizer turns back into registers.
+const MAX_LETS: usize = 1500;
 
 /// Emits a program; `param(i)` is the expression reading parameter `i`, `u_name` the name of
 /// the third input vector (`qdd`, `tau`) if the program reads one.
@@ -279,11 +286,27 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
     };
     let mut stmts = TokenStream::new();
     let mut done = vec![false; n];
+    // Array mode: slot of each bound node.
+    let array = bound.len() > MAX_LETS;
+    let slot_of: HashMap<usize, usize> = bound.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+    let tmp = Ident::new("tmp", Span::call_site());
+    let read = |i: usize| -> TokenStream {
+        if array {
+            let k = Literal::usize_unsuffixed(slot_of[&i]);
+            quote!(#tmp[#k])
+        } else {
+            let name = names[i].clone().expect("bound");
+            quote!(#name)
+        }
+    };
+    if array {
+        let len = Literal::usize_unsuffixed(bound.len());
+        stmts.extend(quote!(let mut #tmp = [0.0_f64; #len];));
+    }
     for &i in &bound {
         if done[i] {
             continue;
         }
-        let name = names[i].clone().expect("bound");
         let node = &p.nodes[i];
         let pair = match node.op {
             Op::Sin(a) => cos_of.get(&a).map(|&c| (i, c, a)),
@@ -291,22 +314,28 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
             _ => None,
         };
         if let Some((s, c, a)) = pair {
-            let (sn, cn) = (
-                names[s].clone().expect("trig is bound"),
-                names[c].clone().expect("trig is bound"),
-            );
             let (t, pr) = em.expr(a);
             let t = if pr < ATOM { quote!((#t)) } else { t };
-            stmts.extend(quote!(let (#sn, #cn) = #t.sin_cos();));
+            let (rs, rc) = (read(s), read(c));
+            if array {
+                stmts.extend(quote!({ let (s, c) = #t.sin_cos(); #rs = s; #rc = c; }));
+            } else {
+                stmts.extend(quote!(let (#rs, #rc) = #t.sin_cos();));
+            }
             done[s] = true;
             done[c] = true;
-            em.names[s] = Some(sn);
-            em.names[c] = Some(cn);
+            em.names[s] = Some(rs);
+            em.names[c] = Some(rc);
             continue;
         }
         let (t, _) = em.expr(i as u32);
-        stmts.extend(quote!(let #name = #t;));
-        em.names[i] = Some(name);
+        let r = read(i);
+        if array {
+            stmts.extend(quote!(#r = #t;));
+        } else {
+            stmts.extend(quote!(let #r = #t;));
+        }
+        em.names[i] = Some(r);
         done[i] = true;
     }
     let outputs = p.outputs.iter().map(|o| em.expr(o.node).0).collect();
