@@ -29,9 +29,10 @@ use robot_symbolic::model::Model;
 
 use crate::{Dynamics, DynamicsError, Terms};
 
-/// Largest number of joints the command line dispatches run-time models to (`N` is a
-/// compile-time constant, so each count is a separate instantiation).
-pub const MAX_DOF: usize = 8;
+/// Largest number of joints the command line runs models loaded at run time with (`N` is
+/// a compile-time constant: counts up to 8 have an instantiation each, larger arms are
+/// padded into 16 or 32, see [`RuntimeModel::padded`]).
+pub const MAX_DOF: usize = 32;
 
 /// Why a run-time model could not be built or changed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -107,30 +108,13 @@ impl Kernel {
         self.tape.eval_params(&params, &mut b.scratch);
     }
 
-    /// Evaluates the tape at a state and hands its outputs to `read`.
+    /// Evaluates the tape at a state (`q`, `qd` and `u` of the joints in use) and hands its
+    /// outputs to `read`.
     #[inline]
-    fn eval<const N: usize, R>(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        read: impl FnOnce(&[f64]) -> R,
-    ) -> R {
-        self.eval_u(q, qd, &[], read)
-    }
-
-    /// [`Kernel::eval`] with the third input vector (accelerations or torques).
-    #[inline]
-    fn eval_u<const N: usize, R>(
-        &self,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        u: &[f64],
-        read: impl FnOnce(&[f64]) -> R,
-    ) -> R {
+    fn eval<R>(&self, q: &[f64], qd: &[f64], u: &[f64], read: impl FnOnce(&[f64]) -> R) -> R {
         let mut guard = self.buffers.borrow_mut();
         let Buffers { scratch, out } = &mut *guard;
-        self.tape
-            .eval_state(q.as_slice(), qd.as_slice(), u, out, scratch);
+        self.tape.eval_state(q, qd, u, out, scratch);
         read(out)
     }
 }
@@ -174,6 +158,7 @@ impl Kernels {
 /// through interpreted tapes.
 ///
 /// Not `Sync` (each tape keeps its scratch buffer in a `RefCell`); clone it per thread.
+/// [`RuntimeModel::padded`] fits an arm of fewer joints into a larger `N`.
 #[derive(Debug, Clone)]
 pub struct RuntimeModel<const N: usize> {
     name: String,
@@ -181,6 +166,8 @@ pub struct RuntimeModel<const N: usize> {
     param_names: Vec<String>,
     param_values: Vec<f64>,
     kernels: Kernels,
+    /// Joints of the model (`N` unless padded, see [`RuntimeModel::padded`]).
+    dof: usize,
     /// Viscous and Coulomb coefficients: parameters only, so computed once.
     coefficients: (SVector<f64, N>, SVector<f64, N>),
 }
@@ -191,6 +178,28 @@ impl<const N: usize> RuntimeModel<N> {
     /// them into tapes; the parameters take the model's current values.
     pub fn new(model: &Model) -> Result<Self, RuntimeModelError> {
         Self::with_strategy(model, Strategy::Auto)
+    }
+
+    /// An arm of at most `N` joints in an `N`-joint interface: the joints beyond the
+    /// model's are decoupled, of unit inertia, unactuated, and stay at rest
+    /// ([`Dynamics::dof`] tells how many are real). One pipeline instantiated for, say,
+    /// `N = 32` then runs every arm of 9 to 32 joints.
+    pub fn padded(model: &Model) -> Result<Self, RuntimeModelError> {
+        let n = model.joints.len();
+        if n == 0 || n > N {
+            return Err(RuntimeModelError::WrongDof {
+                model: model.name.clone(),
+                expected: N,
+                got: n,
+            });
+        }
+        let choice = choose(model, &ParamMode::Symbolic, Strategy::Auto).map_err(|e| {
+            RuntimeModelError::Derivation {
+                model: model.name.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        Self::compile(model, &choice.programs)
     }
 
     /// [`RuntimeModel::new`] with a chosen [`Strategy`].
@@ -220,6 +229,10 @@ impl<const N: usize> RuntimeModel<N> {
                 got: ps.mass_matrix.dof,
             });
         }
+        Self::compile(model, ps)
+    }
+
+    fn compile(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
         let names: Vec<String> = model.parameters.iter().map(|p| p.name.clone()).collect();
         let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
         let k = |p: &Program| Kernel::new(p, &names);
@@ -243,6 +256,7 @@ impl<const N: usize> RuntimeModel<N> {
             param_names: names,
             param_values: values,
             kernels,
+            dof: ps.mass_matrix.dof,
             coefficients: (SVector::zeros(), SVector::zeros()),
         };
         arm.refresh();
@@ -286,22 +300,42 @@ impl<const N: usize> RuntimeModel<N> {
         for k in self.kernels.all_mut() {
             k.set_params(&values);
         }
-        let zero = SVector::<f64, N>::zeros();
-        self.coefficients = self.kernels.friction_coefficients.eval(&zero, &zero, |o| {
-            (
-                SVector::from_fn(|i, _| o[i]),
-                SVector::from_fn(|i, _| o[N + i]),
-            )
-        });
+        let n = self.dof;
+        let zero = [0.0; N];
+        self.coefficients =
+            self.kernels
+                .friction_coefficients
+                .eval(&zero[..n], &zero[..n], &[], |o| {
+                    (
+                        SVector::from_fn(|i, _| if i < n { o[i] } else { 0.0 }),
+                        SVector::from_fn(|i, _| if i < n { o[n + i] } else { 0.0 }),
+                    )
+                });
     }
-}
 
-fn matrix<const N: usize>(o: &[f64]) -> SMatrix<f64, N, N> {
-    SMatrix::from_fn(|i, j| o[i * N + j])
-}
+    /// The joints in use of a state vector.
+    #[inline]
+    fn used<'v>(&self, v: &'v SVector<f64, N>) -> &'v [f64] {
+        &v.as_slice()[..self.dof]
+    }
 
-fn vector<const N: usize>(o: &[f64]) -> SVector<f64, N> {
-    SVector::from_fn(|i, _| o[i])
+    /// An `n x n` row-major output in an `N x N` matrix, `pad` on the padded diagonal.
+    #[inline]
+    fn matrix(&self, o: &[f64], pad: f64) -> SMatrix<f64, N, N> {
+        let n = self.dof;
+        SMatrix::from_fn(|i, j| match (i < n && j < n, i == j) {
+            (true, _) => o[i * n + j],
+            (false, true) => pad,
+            (false, false) => 0.0,
+        })
+    }
+
+    /// An `n`-vector output in an `N`-vector, `pad` (e.g. the input) beyond.
+    #[inline]
+    fn vector(&self, o: &[f64], pad: &SVector<f64, N>) -> SVector<f64, N> {
+        let n = self.dof;
+        SVector::from_fn(|i, _| if i < n { o[i] } else { pad[i] })
+    }
 }
 
 impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
@@ -309,26 +343,40 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
         &self.name
     }
 
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
     fn joint_names(&self) -> [&str; N] {
-        std::array::from_fn(|i| self.joint_names[i].as_str())
+        std::array::from_fn(|i| self.joint_names.get(i).map_or("pad", String::as_str))
     }
 
     fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        let z = [0.0; N];
+        let n = self.dof;
         self.kernels
             .mass_matrix
-            .eval(q, &SVector::zeros(), matrix::<N>)
+            .eval(self.used(q), &z[..n], &[], |o| self.matrix(o, 1.0))
     }
 
     fn other_effects(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.kernels.other_effects.eval(q, qd, vector::<N>)
+        let z = SVector::zeros();
+        self.kernels
+            .other_effects
+            .eval(self.used(q), self.used(qd), &[], |o| self.vector(o, &z))
     }
 
     fn coriolis_matrix(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        self.kernels.coriolis_matrix.eval(q, qd, matrix::<N>)
+        self.kernels
+            .coriolis_matrix
+            .eval(self.used(q), self.used(qd), &[], |o| self.matrix(o, 0.0))
     }
 
     fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
-        self.kernels.gravity.eval(q, &SVector::zeros(), vector::<N>)
+        let z = SVector::zeros();
+        self.kernels
+            .gravity
+            .eval(self.used(q), self.used(&z), &[], |o| self.vector(o, &z))
     }
 
     fn friction_coefficients(&self) -> (SVector<f64, N>, SVector<f64, N>) {
@@ -336,26 +384,38 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
     }
 
     fn friction(&self, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        let z = SVector::zeros();
         self.kernels
             .friction
-            .eval(&SVector::zeros(), qd, vector::<N>)
+            .eval(self.used(&z), self.used(qd), &[], |o| self.vector(o, &z))
     }
 
     fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
-        self.kernels.kinetic_energy.eval(q, qd, |o| o[0])
+        let pads: f64 = qd.iter().skip(self.dof).map(|v| 0.5 * v * v).sum();
+        self.kernels
+            .kinetic_energy
+            .eval(self.used(q), self.used(qd), &[], |o| o[0])
+            + pads
     }
 
     fn potential_energy(&self, q: &SVector<f64, N>) -> f64 {
+        let z = SVector::zeros();
         self.kernels
             .potential_energy
-            .eval(q, &SVector::zeros(), |o| o[0])
+            .eval(self.used(q), self.used(&z), &[], |o| o[0])
     }
 
     fn joint_positions(&self, q: &SVector<f64, N>) -> [Vector3<f64>; N] {
+        let z = SVector::zeros();
+        let n = self.dof;
         self.kernels
             .joint_positions
-            .eval(q, &SVector::zeros(), |o| {
-                std::array::from_fn(|i| Vector3::new(o[3 * i], o[3 * i + 1], o[3 * i + 2]))
+            .eval(self.used(q), self.used(&z), &[], |o| {
+                // Padded joints sit at the end effector: nothing more is drawn.
+                std::array::from_fn(|i| {
+                    let k = 3 * i.min(n - 1);
+                    Vector3::new(o[k], o[k + 1], o[k + 2])
+                })
             })
     }
 
@@ -367,7 +427,9 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
     ) -> SVector<f64, N> {
         self.kernels
             .inverse_dynamics
-            .eval_u(q, qd, qdd.as_slice(), vector::<N>)
+            .eval(self.used(q), self.used(qd), self.used(qdd), |o| {
+                self.vector(o, qdd)
+            })
     }
 
     fn forward_dynamics(
@@ -376,28 +438,33 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
         qd: &SVector<f64, N>,
         tau: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, DynamicsError> {
+        let n = self.dof;
         let (qdd, pivots, diag) =
             self.kernels
                 .forward_dynamics
-                .eval_u(q, qd, tau.as_slice(), |o| {
+                .eval(self.used(q), self.used(qd), self.used(tau), |o| {
                     (
-                        vector::<N>(o),
-                        std::array::from_fn(|i| o[N + i]),
-                        std::array::from_fn(|i| o[2 * N + i]),
+                        self.vector(o, tau),
+                        std::array::from_fn(|i| if i < n { o[n + i] } else { 1.0 }),
+                        std::array::from_fn(|i| if i < n { o[2 * n + i] } else { 1.0 }),
                     )
                 });
         crate::forward::checked_accelerations(self, (q, qd, tau), qdd, pivots, diag)
     }
 
     fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Terms<N> {
-        self.kernels.terms.eval(q, qd, |o| {
-            let nn = N * N;
-            Terms {
-                mass_matrix: matrix::<N>(o),
-                other_effects: vector::<N>(&o[nn..]),
-                gravity: vector::<N>(&o[nn + N..]),
-                friction: vector::<N>(&o[nn + 2 * N..]),
-            }
-        })
+        let z = SVector::zeros();
+        let n = self.dof;
+        self.kernels
+            .terms
+            .eval(self.used(q), self.used(qd), &[], |o| {
+                let nn = n * n;
+                Terms {
+                    mass_matrix: self.matrix(o, 1.0),
+                    other_effects: self.vector(&o[nn..], &z),
+                    gravity: self.vector(&o[nn + n..], &z),
+                    friction: self.vector(&o[nn + 2 * n..], &z),
+                }
+            })
     }
 }

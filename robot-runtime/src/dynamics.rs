@@ -34,6 +34,14 @@ pub trait Dynamics<const N: usize> {
     /// The model's name, as in the model file.
     fn model_name(&self) -> &str;
 
+    /// Number of joints in use: `N`, except for an arm loaded at run time into a larger
+    /// `N` (the command line does so for large arms, to build its pipeline once per size
+    /// class rather than once per joint count): its joints `dof..N` are decoupled, of
+    /// unit inertia, unactuated and never move, and outputs leave them out.
+    fn dof(&self) -> usize {
+        N
+    }
+
     /// Joint variable names, base to tip (`q1`, `q2`, ... unless the model file names them).
     fn joint_names(&self) -> [&str; N];
 

@@ -857,13 +857,14 @@ where
     })
 }
 
-/// Hairer's RMS error norm over the 2N components.
+/// Hairer's RMS error norm over the `2 dof` components of the joints in use (a padded
+/// arm's extra joints are exactly zero and do not count, so padding changes nothing).
 fn error_norm<const N: usize>(
     err: &State<N>,
     y0: &State<N>,
     y1: &State<N>,
-    rtol: f64,
-    atol: f64,
+    (rtol, atol): (f64, f64),
+    dof: usize,
 ) -> f64 {
     let mut sum = 0.0;
     for (e, (a, b)) in [(&err.0, (&y0.0, &y1.0)), (&err.1, (&y0.1, &y1.1))] {
@@ -872,7 +873,7 @@ fn error_norm<const N: usize>(
             sum += (e[i] / sc).powi(2);
         }
     }
-    (sum / (2 * N).max(1) as f64).sqrt()
+    (sum / (2 * dof).max(1) as f64).sqrt()
 }
 
 /// Dense output coefficients of one accepted step.
@@ -994,7 +995,8 @@ where
             arm.joint_names(),
             config.integrator,
             n + 1,
-        ),
+        )
+        .with_dof(arm.dof()),
         stats: IntegratorStats::default(),
         guard: Guard {
             limits: config.limits,
@@ -1150,9 +1152,10 @@ where
     I: TorqueInput<N> + ?Sized,
 {
     let zero = (SVector::zeros(), SVector::zeros());
-    let (rtol, atol) = (config.rtol, config.atol);
-    let d0 = error_norm(y0, y0, y0, rtol, atol);
-    let d1 = error_norm(f0, y0, y0, rtol, atol);
+    let tols = (config.rtol, config.atol);
+    let dof = system.arm.dof();
+    let d0 = error_norm(y0, y0, y0, tols, dof);
+    let d1 = error_norm(f0, y0, y0, tols, dof);
     let h0 = if d0 < 1e-5 || d1 < 1e-5 {
         1e-6
     } else {
@@ -1162,7 +1165,7 @@ where
     let y1 = comb(y0, h0, &[(1.0, f0)]);
     let f1 = deriv(system, h0, &y1)?;
     let diff = comb(&zero, 1.0 / h0, &[(1.0, &f1), (-1.0, f0)]);
-    let d2 = error_norm(&diff, y0, y0, rtol, atol);
+    let d2 = error_norm(&diff, y0, y0, tols, dof);
     let h1 = if d1.max(d2) <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
@@ -1234,7 +1237,7 @@ where
         };
         let err = trial
             .as_ref()
-            .map(|s| error_norm(&s.err, &y, &s.y, config.rtol, config.atol))
+            .map(|s| error_norm(&s.err, &y, &s.y, (config.rtol, config.atol), arm.dof()))
             .unwrap_or(f64::INFINITY);
         let (s, err) = match trial {
             Some(s) if err <= 1.0 => (s, err),

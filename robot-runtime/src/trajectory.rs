@@ -60,6 +60,8 @@ impl<const N: usize> Sample<N> {
 pub struct Trajectory<const N: usize> {
     model_name: String,
     joint_names: Vec<String>,
+    /// Joints in use (see [`crate::Dynamics::dof`]); the CSV and the names cover these.
+    dof: usize,
     integrator: IntegratorKind,
     stats: IntegratorStats,
     samples: Vec<Sample<N>>,
@@ -77,10 +79,23 @@ impl<const N: usize> Trajectory<N> {
         Trajectory {
             model_name: model_name.to_owned(),
             joint_names: joint_names.iter().map(|s| (*s).to_owned()).collect(),
+            dof: N,
             integrator,
             stats: IntegratorStats::default(),
             samples: Vec::with_capacity(capacity),
         }
+    }
+
+    /// Keeps only the first `dof` joints in the outputs (a padded arm's joints in use).
+    pub fn with_dof(mut self, dof: usize) -> Self {
+        self.dof = dof.min(N);
+        self.joint_names.truncate(self.dof);
+        self
+    }
+
+    /// Number of joints in use (`N` unless set by [`Trajectory::with_dof`]).
+    pub fn dof(&self) -> usize {
+        self.dof
     }
 
     /// Appends a sample.
@@ -188,9 +203,14 @@ impl<const N: usize> Trajectory<N> {
 
     /// The CSV header line (without newline).
     pub fn csv_header() -> String {
+        Self::csv_header_for(N)
+    }
+
+    /// The CSV header line of `dof` joints.
+    pub fn csv_header_for(dof: usize) -> String {
         let mut h = String::from("t");
         for prefix in ["q", "qd", "qdd", "tau"] {
-            for i in 1..=N {
+            for i in 1..=dof {
                 let _ = write!(h, ",{prefix}{i}");
             }
         }
@@ -200,13 +220,13 @@ impl<const N: usize> Trajectory<N> {
 
     /// Writes the CSV (header and one line per sample) to `out`.
     pub fn write_csv_to<W: Write>(&self, mut out: W) -> io::Result<()> {
-        writeln!(out, "{}", Self::csv_header())?;
+        writeln!(out, "{}", Self::csv_header_for(self.dof))?;
         let mut line = String::with_capacity(32 * (4 * N + 4));
         for s in &self.samples {
             line.clear();
             push_number(&mut line, s.t);
             for v in [&s.q, &s.qd, &s.qdd, &s.tau] {
-                for x in v.iter() {
+                for x in v.iter().take(self.dof) {
                     line.push(',');
                     push_number(&mut line, *x);
                 }
@@ -243,6 +263,7 @@ impl<const N: usize> fmt::Debug for Trajectory<N> {
         f.debug_struct("Trajectory")
             .field("model_name", &self.model_name)
             .field("joint_names", &self.joint_names)
+            .field("dof", &self.dof)
             .field("integrator", &self.integrator)
             .field("stats", &self.stats)
             .field("len", &self.samples.len())

@@ -242,7 +242,7 @@ fn resolve_model(
     let loaded = Model::parse(&text, &shown)
         .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))?;
     for w in &loaded.warnings {
-        eprintln!("{w}");
+        eprintln!("{}", w.report());
     }
     Ok((loaded.model, shown, Builtin::by_source(&text)))
 }
@@ -403,7 +403,8 @@ struct Prepared<const N: usize> {
 }
 
 fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
-    let v = |x: &[f64]| SVector::<f64, N>::from_fn(|i, _| x[i]);
+    // Joints beyond the model's (a padded run-time model) start and stay at rest.
+    let v = |x: &[f64]| SVector::<f64, N>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.0));
     let mut config = SimConfig::new(p.integrator, p.dt, p.duration, v(&p.q0), v(&p.qd0));
     config.friction = p.friction;
     config.rtol = p.rtol;
@@ -412,9 +413,11 @@ fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
         .validate()
         .map_err(|e| CliError::input(format!("invalid simulation settings: {e}")))?;
     // Parsing checks every expression (syntax, variables, evaluation at t = 0).
-    let expr = ExprTorque::<N>::parse(&p.tau)
-        .map_err(|e| CliError::input(format!("{}: {e}", p.tau_at)))?;
-    let constants: Option<Vec<f64>> = p.tau.iter().map(|t| t.trim().parse::<f64>().ok()).collect();
+    let mut tau = p.tau.clone();
+    tau.resize(N, "0".to_owned());
+    let expr =
+        ExprTorque::<N>::parse(&tau).map_err(|e| CliError::input(format!("{}: {e}", p.tau_at)))?;
+    let constants: Option<Vec<f64>> = tau.iter().map(|t| t.trim().parse::<f64>().ok()).collect();
     let input = match constants {
         Some(c) if c.iter().all(|x| x.is_finite()) => Torque::Constant(v(&c)),
         _ => Torque::Expr(Box::new(expr)),
@@ -468,13 +471,15 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     };
     macro_rules! runtime {
         ($($k:literal)*) => {
+            // Exact sizes up to 8; larger arms run padded into a size class, so that the
+            // pipeline is built once per class, not once per joint count.
             match n {
-                $($k => {
+                $(_ if n <= $k => {
                     let prep = prepare::<$k>(&p)?;
                     announce(&p, RUNTIME);
                     let t0 = Instant::now();
                     let spinner = deriving_spinner();
-                    let arm = RuntimeModel::<$k>::new(&p.model);
+                    let arm = RuntimeModel::<$k>::padded(&p.model);
                     if let Some(s) = spinner {
                         s.finish_and_clear();
                     }
@@ -502,7 +507,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
             announce(&p, COMPILED);
             execute(&Planar3R::new(params), prep, &p, COMPILED)
         }
-        _ => runtime!(1 2 3 4 5 6 7 8),
+        _ => runtime!(1 2 3 4 5 6 7 8 16 32),
     }
 }
 
@@ -647,9 +652,10 @@ fn rest<const N: usize>(traj: &Trajectory<N>, tol: f64) -> Option<Rest<N>> {
 }
 
 /// `[a, b]` with 3 decimals.
-fn fmt_vec<const N: usize>(v: &SVector<f64, N>) -> String {
+fn fmt_vec<const N: usize>(v: &SVector<f64, N>, dof: usize) -> String {
     let items: Vec<String> = v
         .iter()
+        .take(dof)
         .map(|x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { *x }))
         .collect();
     format!("[{}]", items.join(", "))
@@ -737,6 +743,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         }
     };
     let (qu, qdu) = units(&p.model);
+    let dof = traj.dof();
     let stats = traj.stats();
     let first = traj.samples().first().copied();
     let Some((first, last)) = first.zip(traj.last().copied()) else {
@@ -763,7 +770,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         let times = traj.times();
         let sub = format!("{}, dt = {} s", p.integrator, p.dt);
         progress.writing("joints.png");
-        let series: Vec<Vec<f64>> = (0..N).map(|i| traj.joint_series(i)).collect();
+        let series: Vec<Vec<f64>> = (0..traj.dof()).map(|i| traj.joint_series(i)).collect();
         let labels: Vec<String> = p
             .model
             .joints
@@ -870,7 +877,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         "tau": p.tau,
         "q0": p.q0,
         "qd0": p.qd0,
-        "final": { "t": last.t, "q": last.q.as_slice(), "qd": last.qd.as_slice() },
+        "final": { "t": last.t, "q": &last.q.as_slice()[..dof], "qd": &last.qd.as_slice()[..dof] },
         "energy": {
             "initial": e0,
             "final": last.total_energy(),
@@ -879,7 +886,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         },
         "rest": match &rest {
             Some(r) => json!({
-                "at_rest": true, "q": r.q.as_slice(), "since_t": r.since,
+                "at_rest": true, "q": &r.q.as_slice()[..dof], "since_t": r.since,
                 "max_abs_qd_since": r.max_speed, "tolerance": p.rest_tol, "min_span": REST_SPAN,
             }),
             None => json!({ "at_rest": false, "tolerance": p.rest_tol, "min_span": REST_SPAN }),
@@ -910,8 +917,8 @@ fn execute<const N: usize, D: Dynamics<N>>(
     say!(
         "final state at t = {:.3} s: q = {} {qu}, qd = {} {qdu}",
         last.t,
-        fmt_vec(&last.q),
-        fmt_vec(&last.qd)
+        fmt_vec(&last.q, dof),
+        fmt_vec(&last.qd, dof)
     );
     say!(
         "energy: E0 = {e0:.4} J, E(end) = {:.4} J (drift {drift:.4} J, max |E - E0| = {max_dev:.4} J)",
@@ -920,7 +927,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
     match &rest {
         Some(r) => say!(
             "came to rest at q = {} {qu} (within {:e} from t = {:.2} s)",
-            fmt_vec(&r.q),
+            fmt_vec(&r.q, dof),
             p.rest_tol,
             r.since
         ),
