@@ -50,9 +50,62 @@ fn report(label: &str, model: &Model) {
     }
 }
 
+/// A markdown table of the programs of the first n joints of a model, n = 2..=N: the
+/// closed form (derived while it takes under `budget_s` seconds per size) against the
+/// recursion, in operations per function.
+fn prefix_table(model: &Model, budget_s: f64) {
+    let funcs = [
+        "mass_matrix",
+        "coriolis_matrix",
+        "inverse_dynamics",
+        "forward_dynamics",
+    ];
+    println!("| n | M closed / rec | C closed / rec | id closed / rec | fd closed / rec |");
+    println!("|---|---|---|---|---|");
+    let mut closed_ok = true;
+    for n in 2..=model.joints.len() {
+        let mut m = model.clone();
+        m.joints.truncate(n);
+        let mode = ParamMode::Symbolic;
+        let rec = choose(&m, &mode, Strategy::Recursive).unwrap().programs;
+        let cf = closed_ok.then(|| {
+            let t0 = Instant::now();
+            let c = choose(&m, &mode, Strategy::ClosedForm).unwrap().programs;
+            closed_ok = t0.elapsed().as_secs_f64() < budget_s;
+            c
+        });
+        let cells: Vec<String> = funcs
+            .iter()
+            .map(|f| {
+                let get = |ps: &robot_symbolic::codegen::Programs| {
+                    ps.named()
+                        .into_iter()
+                        .find(|(name, _)| name == f)
+                        .unwrap()
+                        .1
+                        .op_counts()
+                        .total()
+                };
+                match &cf {
+                    Some(c) => format!("{} / {}", get(c), get(&rec)),
+                    None => format!("- / {}", get(&rec)),
+                }
+            })
+            .collect();
+        println!("| {n} | {} |", cells.join(" | "));
+    }
+}
+
 fn main() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let [flag, file] = args.as_slice() {
+        if flag == "--prefixes" {
+            let model = Model::load(std::path::Path::new(file)).unwrap().model;
+            prefix_table(&model, 5.0);
+            return;
+        }
+    }
     let files: Vec<String> = if args.is_empty() {
         [
             "models/planar_2r.toml",
