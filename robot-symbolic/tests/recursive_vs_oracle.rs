@@ -167,4 +167,16 @@ fn every_size_from_7_to_20_both_conventions() {
             check_arm(&arm, n % 3 == 0).unwrap();
         }
     }
+    // Both forward-dynamics algorithms were checked above: CRBA + L D L^T for the shorter
+    // chains, the articulated-body algorithm (its pivot outputs are `dscale`) for the longer.
+    let kind = |n: usize| {
+        let toml = oracle::random_arm::random_arm_toml(7, n, "standard", false);
+        let model = Model::parse(&toml, "random.toml").unwrap().model;
+        let ps = choose(&model, &ParamMode::Symbolic, Strategy::Auto)
+            .unwrap()
+            .programs;
+        ps.forward_dynamics.outputs[2 * n].name.clone()
+    };
+    assert_eq!(kind(7), "mdiag1");
+    assert_eq!(kind(20), "dscale1");
 }

@@ -22,6 +22,7 @@
 //! of the parameters only: they land in the program's parameter stage, computed once per
 //! parameter change by a tape and folded to literals in the `folded` variant.
 
+pub mod aba;
 pub mod coriolis;
 pub mod crba;
 pub mod programs;

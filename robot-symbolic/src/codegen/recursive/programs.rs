@@ -98,14 +98,35 @@ pub fn programs(arm: &Arm) -> Programs {
             let tau = super::add_all(&mut c.low.b, &t, &f);
             named(vector_names("tau", n), tau)
         }),
-        forward_dynamics: build(&|c| {
-            let qd = c.inputs(Op::Qd);
-            let m = c.mass_matrix();
-            let bias = c.rnea(Some(&qd), None, true);
-            let f = c.friction(&qd);
-            let bias = super::add_all(&mut c.low.b, &bias, &f);
-            forward_dynamics(c, &m, &bias)
-        }),
+        // CRBA + L D L^T wins for short chains, ABA for long ones: build both, keep the
+        // cheaper.
+        forward_dynamics: {
+            let crba = build(&|c| {
+                let qd = c.inputs(Op::Qd);
+                let m = c.mass_matrix();
+                let bias = c.rnea(Some(&qd), None, true);
+                let f = c.friction(&qd);
+                let bias = super::add_all(&mut c.low.b, &bias, &f);
+                forward_dynamics(c, &m, &bias)
+            });
+            let aba = build(&|c| {
+                let (qd, tau) = (c.inputs(Op::Qd), c.inputs(Op::U));
+                let f = c.friction(&qd);
+                let b = &mut c.low.b;
+                let net: Vec<Id> = (0..n).map(|i| b.sub(tau[i], f[i])).collect();
+                let (qdd, d) = c.aba(&qd, &net);
+                let mut out = named(vector_names("qdd", n), qdd);
+                out.extend(named(vector_names("d", n), d.clone()));
+                // The pivots are their own scale for the positive-definiteness check.
+                out.extend(named(vector_names("dscale", n), d));
+                out
+            });
+            if aba.op_counts().total() < crba.op_counts().total() {
+                aba
+            } else {
+                crba
+            }
+        },
         end_effector_pose: build(&|c| {
             let w = c.world_frames();
             let (rot, o) = (w.rot[n - 1], w.origin[n - 1]);
