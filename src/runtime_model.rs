@@ -22,12 +22,14 @@
 
 use std::cell::RefCell;
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::recursive::kinematics;
 use robot_symbolic::codegen::{Program, Programs, Strategy, Tape, choose};
+use robot_symbolic::derive::Arm;
 use robot_symbolic::model::Model;
 
-use crate::{Dynamics, DynamicsError, Terms};
+use crate::{Dynamics, DynamicsError, Kinematics, Terms};
 
 /// Largest number of joints the command line runs models loaded at run time with (`N` is
 /// a compile-time constant: counts up to 8 have an instantiation each, larger arms are
@@ -133,10 +135,13 @@ struct Kernels {
     joint_positions: Kernel,
     inverse_dynamics: Kernel,
     forward_dynamics: Kernel,
+    link_poses: Kernel,
+    jacobian: Kernel,
+    jacobian_dot_qd: Kernel,
 }
 
 impl Kernels {
-    fn all_mut(&mut self) -> [&mut Kernel; 12] {
+    fn all_mut(&mut self) -> [&mut Kernel; 15] {
         [
             &mut self.mass_matrix,
             &mut self.other_effects,
@@ -150,6 +155,9 @@ impl Kernels {
             &mut self.joint_positions,
             &mut self.inverse_dynamics,
             &mut self.forward_dynamics,
+            &mut self.link_poses,
+            &mut self.jacobian,
+            &mut self.jacobian_dot_qd,
         ]
     }
 }
@@ -233,6 +241,12 @@ impl<const N: usize> RuntimeModel<N> {
     }
 
     fn compile(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
+        let derivation = |e: robot_symbolic::symbols::LowerError| RuntimeModelError::Derivation {
+            model: model.name.clone(),
+            message: e.to_string(),
+        };
+        let arm = Arm::new(model, &ParamMode::Symbolic).map_err(derivation)?;
+        let kin = kinematics::programs(&arm);
         let names: Vec<String> = model.parameters.iter().map(|p| p.name.clone()).collect();
         let values: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
         let k = |p: &Program| Kernel::new(p, &names);
@@ -249,6 +263,9 @@ impl<const N: usize> RuntimeModel<N> {
             joint_positions: k(&ps.joint_positions)?,
             inverse_dynamics: k(&ps.inverse_dynamics)?,
             forward_dynamics: k(&ps.forward_dynamics)?,
+            link_poses: k(&kin.link_poses)?,
+            jacobian: k(&kin.jacobian)?,
+            jacobian_dot_qd: k(&kin.jacobian_dot_qd)?,
         };
         let mut arm = RuntimeModel {
             name: model.name.clone(),
@@ -465,6 +482,43 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
                     gravity: self.vector(&o[nn + n..], &z),
                     friction: self.vector(&o[nn + 2 * n..], &z),
                 }
+            })
+    }
+}
+
+impl<const N: usize> Kinematics<N> for RuntimeModel<N> {
+    fn link_poses(&self, q: &SVector<f64, N>) -> [(Matrix3<f64>, Vector3<f64>); N] {
+        let z = SVector::zeros();
+        let n = self.dof;
+        self.kernels
+            .link_poses
+            .eval(self.used(q), self.used(&z), &[], |o| {
+                // Padded joints share the end effector's frame.
+                std::array::from_fn(|i| {
+                    let p = &o[12 * i.min(n - 1)..];
+                    (
+                        Matrix3::from_row_slice(&p[..9]),
+                        Vector3::new(p[9], p[10], p[11]),
+                    )
+                })
+            })
+    }
+
+    fn jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 6, N> {
+        let z = SVector::zeros();
+        let n = self.dof;
+        self.kernels
+            .jacobian
+            .eval(self.used(q), self.used(&z), &[], |o| {
+                SMatrix::from_fn(|r, c| if c < n { o[r * n + c] } else { 0.0 })
+            })
+    }
+
+    fn jacobian_dot_qd(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, 6> {
+        self.kernels
+            .jacobian_dot_qd
+            .eval(self.used(q), self.used(qd), &[], |o| {
+                SVector::from_fn(|i, _| o[i])
             })
     }
 }

@@ -6,6 +6,7 @@ pub mod dynamics;
 pub mod forward;
 pub mod input;
 pub mod integrate;
+pub mod kinematics;
 pub mod sweep;
 pub mod trajectory;
 
@@ -18,5 +19,6 @@ pub use dynamics::{Dynamics, Terms, sign};
 pub use forward::{DynamicsError, FrictionModel, forward_dynamics};
 pub use input::{ConstantTorque, ExprTorque, TorqueInput, ZeroTorque};
 pub use integrate::{IntegratorKind, SimConfig, SimError, simulate};
+pub use kinematics::Kinematics;
 pub use nalgebra;
 pub use trajectory::{Sample, Trajectory};

@@ -104,6 +104,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         "potential_energy": st.run(&ps.potential_energy, &[])[0],
         "ee_position": &pose[9..12],
         "ee_rotation": rows(&pose[..9], 3),
+        "jacobian": rows(&st.run(&choice.kinematics.jacobian, &[]), n),
     });
     if let Some(tau) = tau {
         let o = st.run(&ps.forward_dynamics, &tau);

@@ -1,5 +1,6 @@
 //! Choosing each function's program: the closed form or the recursion, by operation count.
 
+use super::recursive::kinematics::KinematicsPrograms;
 use super::{Programs, program_for, recursive};
 use crate::derive::{Arm, Equations, Method};
 use crate::model::Model;
@@ -44,6 +45,8 @@ pub struct Choice {
     pub equations: Option<Equations>,
     /// The symbols of the derivation (parameters, folded values, joints).
     pub symbols: Symbols,
+    /// Link poses, the Jacobian and `Jdot qd` (the recursion in every case).
+    pub kinematics: KinematicsPrograms,
 }
 
 /// Largest arm whose closed form the automatic strategy derives. The expanded sums grow
@@ -88,6 +91,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
             closed_form: Vec::new(),
             equations: None,
             symbols: arm.symbols.clone(),
+            kinematics: recursive::kinematics::programs(&arm),
         },
         Strategy::ClosedForm => {
             let (programs, eq) = closed();
@@ -97,6 +101,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
                 closed_form,
                 equations: Some(eq),
                 symbols: arm.symbols.clone(),
+                kinematics: recursive::kinematics::programs(&arm),
             }
         }
         Strategy::Auto if !closed_form_pays(model) => Choice {
@@ -104,6 +109,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
             closed_form: Vec::new(),
             equations: None,
             symbols: arm.symbols.clone(),
+            kinematics: recursive::kinematics::programs(&arm),
         },
         Strategy::Auto => {
             let (cf, eq) = closed();
@@ -122,6 +128,7 @@ pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Cho
                 closed_form,
                 equations: Some(eq),
                 symbols: arm.symbols.clone(),
+                kinematics: recursive::kinematics::programs(&arm),
             }
         }
     })

@@ -25,6 +25,7 @@
 pub mod aba;
 pub mod coriolis;
 pub mod crba;
+pub mod kinematics;
 pub mod programs;
 pub mod rnea;
 pub mod spatial;

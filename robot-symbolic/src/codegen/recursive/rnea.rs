@@ -12,9 +12,15 @@ use crate::codegen::ir::Id;
 use crate::model::{DhConvention, JointKind};
 
 impl Chain<'_> {
-    /// Joint torques `M qdd + V + g` (without friction) for these velocity and
-    /// acceleration nodes (`None`: zero), with or without gravity.
-    pub fn rnea(&mut self, qd: Option<&[Id]>, qdd: Option<&[Id]>, gravity: bool) -> Vec<Id> {
+    /// The outward pass: for each link, its angular velocity, angular acceleration and the
+    /// linear acceleration of its origin, in its own frame (gravity as a base acceleration
+    /// when `gravity`).
+    pub fn motions(
+        &mut self,
+        qd: Option<&[Id]>,
+        qdd: Option<&[Id]>,
+        gravity: bool,
+    ) -> Vec<(V3, V3, V3)> {
         let n = self.dof();
         let z = self.low.b.lit(0.0);
         let zero = [z; 3];
@@ -25,7 +31,7 @@ impl Chain<'_> {
         } else {
             zero
         };
-        let mut wrenches = Vec::with_capacity(n);
+        let mut out = Vec::with_capacity(n);
         for i in 0..n {
             let l = self.links[i].clone();
             let qdi = qd.map_or(z, |v| v[i]);
@@ -81,6 +87,20 @@ impl Chain<'_> {
                     }
                 }
             }
+            out.push((w, dw, a));
+        }
+        out
+    }
+
+    /// Joint torques `M qdd + V + g` (without friction) for these velocity and
+    /// acceleration nodes (`None`: zero), with or without gravity.
+    pub fn rnea(&mut self, qd: Option<&[Id]>, qdd: Option<&[Id]>, gravity: bool) -> Vec<Id> {
+        let n = self.dof();
+        let z = self.low.b.lit(0.0);
+        let motions = self.motions(qd, qdd, gravity);
+        let mut wrenches = Vec::with_capacity(n);
+        for (i, &(w, dw, a)) in motions.iter().enumerate() {
+            let l = self.links[i].clone();
             let wh = self.cross(w, l.h);
             let t1 = self.cross(dw, l.h);
             let t2 = self.cross(w, wh);
