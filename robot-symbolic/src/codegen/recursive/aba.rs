@@ -8,12 +8,11 @@
 //! unit motions, and only its upper triangle is kept.
 
 use super::Chain;
-use super::spatial::{V3, VecOps};
+use super::spatial::{Sym3, V3, VecOps, sym_index};
 use crate::codegen::ir::{Builder, Id};
 use crate::model::{DhConvention, JointKind};
 
 type Vec6 = [Id; 6];
-type Mat6 = [[Id; 6]; 6];
 
 fn split(x: Vec6) -> (V3, V3) {
     ([x[0], x[1], x[2]], [x[3], x[4], x[5]])
@@ -28,17 +27,6 @@ fn dot6(b: &mut Builder, x: Vec6, y: Vec6) -> Id {
     let s1 = b.dot3(p.0, q.0);
     let s2 = b.dot3(p.1, q.1);
     b.add(s1, s2)
-}
-
-fn mat_vec6(b: &mut Builder, m: &Mat6, x: Vec6) -> Vec6 {
-    std::array::from_fn(|r| {
-        let mut acc = b.lit(0.0);
-        for (k, &xk) in x.iter().enumerate() {
-            let p = b.mul(m[r][k], xk);
-            acc = b.add(acc, p);
-        }
-        acc
-    })
 }
 
 impl Chain<'_> {
@@ -115,33 +103,6 @@ impl Chain<'_> {
         join(self.add3(t1, t2), bot)
     }
 
-    /// Link i's spatial inertia as a 6x6 matrix: `I (w, v) = (Io w + h x v, m v - h x w)`.
-    fn inertia6(&mut self, i: usize) -> Mat6 {
-        let l = self.links[i].clone();
-        let b = &mut self.low.b;
-        let z = b.lit(0.0);
-        let h = l.h;
-        let nh = [0, 1, 2].map(|k| b.neg(h[k]));
-        // [h]x
-        let hx = [[z, nh[2], h[1]], [h[2], z, nh[0]], [nh[1], h[0], z]];
-        let io = |r: usize, c: usize| l.inertia[super::spatial::sym_index(r, c)];
-        std::array::from_fn(|r| {
-            std::array::from_fn(|c| match (r < 3, c < 3) {
-                (true, true) => io(r, c),
-                (true, false) => hx[r][c - 3],
-                // -[h]x = [h]x^T
-                (false, true) => hx[c][r - 3],
-                (false, false) => {
-                    if r == c {
-                        l.mass
-                    } else {
-                        z
-                    }
-                }
-            })
-        })
-    }
-
     /// qdd for these torques (friction already subtracted) and the pivots `D_i = S^T IA S`,
     /// positive exactly when M is positive definite.
     pub fn aba(&mut self, qd: &[Id], tau: &[Id]) -> (Vec<Id>, Vec<Id>) {
@@ -149,7 +110,7 @@ impl Chain<'_> {
         let z = self.low.b.lit(0.0);
         let mut s = Vec::with_capacity(n);
         let mut c = Vec::with_capacity(n);
-        let mut ia: Vec<Mat6> = Vec::with_capacity(n);
+        let mut ia: Vec<Blocks> = Vec::with_capacity(n);
         let mut pa: Vec<Vec6> = Vec::with_capacity(n);
         let mut v: Vec6 = [z; 6];
         for i in 0..n {
@@ -158,8 +119,9 @@ impl Chain<'_> {
             let vp = self.motion_in(i, v);
             v = std::array::from_fn(|k| self.low.b.add(vp[k], vj[k]));
             c.push(self.cross_motion(v, vj));
-            let inertia = self.inertia6(i);
-            let iv = mat_vec6(&mut self.low.b, &inertia, v);
+            let l = self.links[i].clone();
+            let inertia = Blocks::rigid(&mut self.low.b, l.mass, l.h, l.inertia);
+            let iv = inertia.apply(&mut self.low.b, v);
             pa.push(self.cross_force(v, iv));
             ia.push(inertia);
             s.push(si);
@@ -169,7 +131,7 @@ impl Chain<'_> {
         let mut big_u: Vec<Vec6> = vec![[z; 6]; n];
         for i in (0..n).rev() {
             let b = &mut self.low.b;
-            let ui = mat_vec6(b, &ia[i], s[i]);
+            let ui = ia[i].apply(b, s[i]);
             d[i] = dot6(b, s[i], ui);
             b.name(d[i], format!("d{}", i + 1));
             let sp = dot6(b, s[i], pa[i]);
@@ -181,41 +143,21 @@ impl Chain<'_> {
             let one = b.lit(1.0);
             let inv_d = b.push(crate::codegen::ir::Op::Div(one, d[i]));
             let ud: Vec6 = ui.map(|x| b.mul(x, inv_d));
-            // Ia = IA - U U^T / D (upper triangle; the lower one mirrors it).
-            let mut a: Mat6 = ia[i];
-            for r in 0..6 {
-                for k in r..6 {
-                    let p = b.mul(ud[r], ui[k]);
-                    a[r][k] = b.sub(ia[i][r][k], p);
-                    a[k][r] = a[r][k];
-                }
-            }
+            let a = ia[i].minus_outer(b, ud, ui);
             // pa = pA + Ia c + U u / D
-            let ac = mat_vec6(b, &a, c[i]);
+            let ac = a.apply(b, c[i]);
             let uu = b.mul(u[i], inv_d);
             let p: Vec6 = std::array::from_fn(|k| {
                 let t = b.add(pa[i][k], ac[k]);
                 let w = b.mul(big_u[i][k], uu);
                 b.add(t, w)
             });
-            // Into the parent: X^T Ia X column by column, and X^T pa.
-            let mut cols: Vec<Vec6> = Vec::with_capacity(6);
-            for k in 0..6 {
-                let one = self.low.b.lit(1.0);
-                let e: Vec6 = std::array::from_fn(|r| if r == k { one } else { z });
-                let xe = self.motion_in(i, e);
-                let f = mat_vec6(&mut self.low.b, &a, xe);
-                cols.push(self.force_out(i, f));
-            }
+            let moved = self.inertia_out(i, &a);
             let pp = self.force_out(i, p);
             let b = &mut self.low.b;
-            for r in 0..6 {
-                for k in r..6 {
-                    let e = b.add(ia[i - 1][r][k], cols[k][r]);
-                    ia[i - 1][r][k] = e;
-                    ia[i - 1][k][r] = e;
-                }
-                pa[i - 1][r] = b.add(pa[i - 1][r], pp[r]);
+            ia[i - 1] = ia[i - 1].plus(b, &moved);
+            for (r, x) in pp.into_iter().enumerate() {
+                pa[i - 1][r] = b.add(pa[i - 1][r], x);
             }
         }
         let g = self.gravity;
@@ -234,4 +176,139 @@ impl Chain<'_> {
         }
         (qdd, d)
     }
+
+    /// An articulated inertia of frame i (about origin i) in frame i-1 (about origin i-1):
+    /// `X^T Ia X`, as a rotation of the blocks and a shift of the reference point.
+    fn inertia_out(&mut self, i: usize, a: &Blocks) -> Blocks {
+        let l = self.links[i].clone();
+        let b = &mut self.low.b;
+        match self.dh {
+            // Origin i = origin i-1 + p* in frame-i axes: shift, then rotate.
+            DhConvention::Standard => a.shifted(b, l.offset).rotated(b, &l.rot),
+            // Origin i sits at p in frame i-1: rotate, then shift.
+            DhConvention::Modified => a.rotated(b, &l.rot).shifted(b, l.offset),
+        }
+    }
+}
+
+/// A symmetric 6x6 operator from motions `(w, v)` to forces `(n, f)`, by blocks:
+/// `n = A w + B v`, `f = B^T w + C v`, with A and C symmetric.
+#[derive(Clone, Copy, Debug)]
+struct Blocks {
+    a: Sym3,
+    b: [[Id; 3]; 3],
+    c: Sym3,
+}
+
+impl Blocks {
+    /// A rigid body's spatial inertia: `A = Io`, `B = [h]x`, `C = m 1`.
+    fn rigid(bd: &mut Builder, m: Id, h: V3, io: Sym3) -> Blocks {
+        let z = bd.lit(0.0);
+        let nh = [0, 1, 2].map(|k| bd.neg(h[k]));
+        Blocks {
+            a: io,
+            b: [[z, nh[2], h[1]], [h[2], z, nh[0]], [nh[1], h[0], z]],
+            c: [m, z, z, m, z, m],
+        }
+    }
+
+    fn apply(&self, bd: &mut Builder, x: Vec6) -> Vec6 {
+        let (w, v) = split(x);
+        let aw = bd.sym_mul(self.a, w);
+        let bv = mat3_vec(bd, &self.b, v, false);
+        let btw = mat3_vec(bd, &self.b, w, true);
+        let cv = bd.sym_mul(self.c, v);
+        join(bd.add3(aw, bv), bd.add3(btw, cv))
+    }
+
+    /// `self - x y^T` for `x = U / D`, `y = U` (which keeps the symmetry).
+    fn minus_outer(&self, bd: &mut Builder, x: Vec6, y: Vec6) -> Blocks {
+        let sym = |bd: &mut Builder, m: Sym3, o: usize| -> Sym3 {
+            std::array::from_fn(|k| {
+                let (r, c) = SYM_RC[k];
+                let p = bd.mul(x[o + r], y[o + c]);
+                bd.sub(m[k], p)
+            })
+        };
+        let a = sym(bd, self.a, 0);
+        let c = sym(bd, self.c, 3);
+        let b = std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
+                let p = bd.mul(x[r], y[3 + c]);
+                bd.sub(self.b[r][c], p)
+            })
+        });
+        Blocks { a, b, c }
+    }
+
+    fn plus(&self, bd: &mut Builder, o: &Blocks) -> Blocks {
+        Blocks {
+            a: bd.sym_add(self.a, o.a),
+            b: std::array::from_fn(|r| std::array::from_fn(|c| bd.add(self.b[r][c], o.b[r][c]))),
+            c: bd.sym_add(self.c, o.c),
+        }
+    }
+
+    /// In the axes `R` maps to: `R A R^T`, `R B R^T`, `R C R^T`.
+    fn rotated(&self, bd: &mut Builder, rot: &super::spatial::Rotation) -> Blocks {
+        // R B R^T: columns of R B, then R times each row of it.
+        let cols: Vec<V3> = (0..3)
+            .map(|c| rot.apply(bd, [self.b[0][c], self.b[1][c], self.b[2][c]]))
+            .collect();
+        let rows: Vec<V3> = (0..3)
+            .map(|r| rot.apply(bd, [cols[0][r], cols[1][r], cols[2][r]]))
+            .collect();
+        // rows[r] = R (row r of R B)^T = row r of R B R^T.
+        Blocks {
+            a: rot.apply_sym(bd, self.a),
+            b: std::array::from_fn(|r| rows[r]),
+            c: rot.apply_sym(bd, self.c),
+        }
+    }
+
+    /// About a point `-r` away (a force's moment gains `r x f`, a motion's velocity at the
+    /// old point is `v - r x w`): `C' = C`, `B' = B + [r] C`,
+    /// `A' = A + K + K^T + [r] C [r]^T` with `K = [r] B^T`.
+    fn shifted(&self, bd: &mut Builder, r: V3) -> Blocks {
+        // [r] M column by column: r x (column of M).
+        let rx = |bd: &mut Builder, col: V3| bd.cross(r, col);
+        let c3: [[Id; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| self.c[sym_index(i, j)]));
+        // [r] C, by columns.
+        let rc: Vec<V3> = (0..3)
+            .map(|j| rx(bd, [c3[0][j], c3[1][j], c3[2][j]]))
+            .collect();
+        let b2: [[Id; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| bd.add(self.b[i][j], rc[j][i])));
+        // K = [r] B^T: column j of B^T is row j of B.
+        let k: Vec<V3> = (0..3).map(|j| rx(bd, self.b[j])).collect();
+        // [r] C [r]^T = ([r] (([r] C)^T))^T, symmetric: column j of ([r] C)^T is row j of [r] C.
+        let rcr: Vec<V3> = (0..3)
+            .map(|j| rx(bd, [rc[0][j], rc[1][j], rc[2][j]]))
+            .collect();
+        let a = std::array::from_fn(|idx| {
+            let (i, j) = SYM_RC[idx];
+            // K[i][j] = k[j][i]
+            let kk = bd.add(k[j][i], k[i][j]);
+            let t = bd.add(self.a[idx], kk);
+            bd.add(t, rcr[j][i])
+        });
+        Blocks {
+            a,
+            b: b2,
+            c: self.c,
+        }
+    }
+}
+
+/// (row, column) of each entry of a [`Sym3`].
+const SYM_RC: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+fn mat3_vec(bd: &mut Builder, m: &[[Id; 3]; 3], x: V3, transpose: bool) -> V3 {
+    std::array::from_fn(|r| {
+        let e = |c: usize| if transpose { m[c][r] } else { m[r][c] };
+        let (p, q, s) = (bd.mul(e(0), x[0]), bd.mul(e(1), x[1]), bd.mul(e(2), x[2]));
+        let t = bd.add(p, q);
+        bd.add(t, s)
+    })
 }
