@@ -19,7 +19,11 @@ fn main() {
     let last = samples.last().expect("samples");
     let e0 = samples[0].kinetic_energy + samples[0].potential_energy;
     let e1 = last.kinetic_energy + last.potential_energy;
-    println!("{} ({} joints), RK4 at dt = 1 ms for 2 s", Panda::NAME, Panda::DOF);
+    println!(
+        "{} ({} joints), RK4 at dt = 1 ms for 2 s",
+        Panda::NAME,
+        Panda::DOF
+    );
     println!("q(2 s)  = {:.4?}", last.q.as_slice());
     println!("qd(2 s) = {:.4?}", last.qd.as_slice());
     println!(
