@@ -10,15 +10,9 @@ use crate::forward::{DynamicsError, generic_forward_dynamics};
 /// and change the lecture's runs visibly. NaN stays NaN so that a blow-up is not hidden.
 #[inline(always)]
 pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else if x == 0.0 {
-        0.0
-    } else {
-        x
-    }
+    // Branch-free: a joint velocity's sign is as unpredictable as the joint's motion.
+    let s = f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0));
+    if x.is_nan() { x } else { s }
 }
 
 /// The equations of motion of an `N`-joint serial arm,

@@ -69,6 +69,27 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+    // The programs of every function (what the macro and the run-time path build): the
+    // recursion for large arms.
+    let mut g = c.benchmark_group("codegen");
+    for (name, src) in [
+        ("puma560", include_str!("../../examples/models/puma560.toml")),
+        ("panda", include_str!("../../examples/models/panda.toml")),
+        ("chain20", include_str!("../../examples/models/chain20.toml")),
+    ] {
+        let model = Model::parse(src, name).unwrap().model;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                robot_symbolic::codegen::choose(
+                    black_box(&model),
+                    &ParamMode::Symbolic,
+                    robot_symbolic::codegen::Strategy::Auto,
+                )
+                .unwrap()
+            })
+        });
+    }
+    g.finish();
 }
 
 criterion_group!(benches, bench);

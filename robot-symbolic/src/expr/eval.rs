@@ -19,13 +19,9 @@ pub struct EvalContext {
 /// MATLAB's `sign` with sign(0) = 0 (NaN stays NaN), as the runtime's `sign`: Rust's
 /// `f64::signum(0.0)` is 1.
 pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        x
-    }
+    // The runtime's `robot_runtime::sign`, bit for bit (this crate cannot depend on it).
+    let s = f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0));
+    if x.is_nan() { x } else { s }
 }
 
 impl EvalContext {

@@ -178,7 +178,6 @@ impl Chain<'_> {
             let wx = cross_matrix(b, w);
             let vx = cross_matrix(b, vl);
             let zero3 = [[z; 3]; 3];
-            let cross_star = blocks([[wx, vx], [zero3, wx]]);
             let cross_motion = blocks([[wx, zero3], [vx, wx]]);
             let iv = mat6_vec(b, &inertia, v, false);
             let nx = cross_matrix(b, [iv[0], iv[1], iv[2]]);
@@ -186,12 +185,13 @@ impl Chain<'_> {
             let neg = |b: &mut Builder, m: [[Id; 3]; 3]| m.map(|row| row.map(|e| b.neg(e)));
             let (nnx, nfx) = (neg(b, nx), neg(b, fx));
             let xbar = blocks([[nnx, nfx], [nfx, zero3]]);
-            let p1 = mat6_mul(b, &cross_star, &inertia);
-            let p2 = mat6_mul(b, &inertia, &cross_motion);
+            // v x* I = -(v x)^T I = -(I v x)^T for a symmetric I: with P = I (v x),
+            // 2B = -(P + P^T) + (I v) xbar, one 6x6 product instead of two.
+            let p = mat6_mul(b, &inertia, &cross_motion);
             let two_b: Mat6 = std::array::from_fn(|r| {
                 std::array::from_fn(|c| {
-                    let d = b.sub(p1[r][c], p2[r][c]);
-                    b.add(d, xbar[r][c])
+                    let sym = b.add(p[r][c], p[c][r]);
+                    b.sub(xbar[r][c], sym)
                 })
             });
             s_cols.push(s);
