@@ -73,9 +73,15 @@ fn bench(c: &mut Criterion) {
     // recursion for large arms.
     let mut g = c.benchmark_group("codegen");
     for (name, src) in [
-        ("puma560", include_str!("../../examples/models/puma560.toml")),
+        (
+            "puma560",
+            include_str!("../../examples/models/puma560.toml"),
+        ),
         ("panda", include_str!("../../examples/models/panda.toml")),
-        ("chain20", include_str!("../../examples/models/chain20.toml")),
+        (
+            "chain20",
+            include_str!("../../examples/models/chain20.toml"),
+        ),
     ] {
         let model = Model::parse(src, name).unwrap().model;
         g.bench_function(name, |b| {
