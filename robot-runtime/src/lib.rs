@@ -13,6 +13,8 @@ pub mod trajectory;
 #[cfg(feature = "plots")]
 pub mod animate;
 #[cfg(feature = "plots")]
+pub mod html;
+#[cfg(feature = "plots")]
 pub mod plot;
 
 pub use dynamics::{Dynamics, Terms, sign};

@@ -15,7 +15,8 @@ use super::models::Builtin;
 use super::scenario::{self, Located, Scenario};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use robot_sim::animate::{self, Animation};
+use robot_sim::animate::{self, Animation, View};
+use robot_sim::html;
 use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
 use robot_sim::nalgebra::SVector;
 use robot_sim::runtime_model::{MAX_DOF, RuntimeModel};
@@ -23,7 +24,7 @@ use robot_sim::{
     Dynamics, ExprTorque, FrictionModel, IntegratorKind, SimConfig, TorqueInput, Trajectory, plot,
     simulate,
 };
-use robot_symbolic::model::{JointKind, Model};
+use robot_symbolic::model::{DhConvention, JointKind, Model};
 use serde_json::{Value, json};
 use std::cell::{Cell, RefCell};
 use std::io::IsTerminal;
@@ -63,7 +64,8 @@ Examples:
   robot-sim simulate planar_2r --integrator rk4 --set c1=0 --set c2=0 --q0 -0.5,1.2
   robot-sim simulate my_arm.toml --tau 0 --tau \"0.5*sin(t)\" --duration 5 --no-plots
 
-Outputs in --out: trajectory.csv, joints.png, energy.png, arm.gif, summary.json.
+Outputs in --out: trajectory.csv, joints.png, energy.png, arm.gif, arm.html (the arm in 3D,
+interactive; arm.html#t=2.5 opens it at t = 2.5 s), summary.json.
 Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing written).";
 
 /// Arguments of `simulate`.
@@ -129,6 +131,10 @@ pub struct SimulateArgs {
     /// Derive the equations at run time even for a built-in model (to compare the paths).
     #[arg(long)]
     pub derive_at_runtime: bool,
+    /// GIF: the view, xy, xz, yz (a coordinate plane) or iso (isometric) [default: a
+    /// planar arm's plane, iso for a spatial arm].
+    #[arg(long, value_name = "VIEW")]
+    pub view: Option<String>,
 }
 
 /// A validated run: everything needed, nothing done yet.
@@ -156,6 +162,8 @@ struct Plan {
     rest_tol: f64,
     out: PathBuf,
     plots: bool,
+    /// The GIF's view, if asked for.
+    view: Option<View>,
 }
 
 /// A flag's value if given, else the scenario's, with the place to name in errors.
@@ -364,6 +372,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         rest_tol,
         out: a.out.clone(),
         plots: !a.no_plots,
+        view: gif_view(a)?,
     })
 }
 
@@ -711,6 +720,87 @@ fn reach(frames: &[Vec<[f64; 2]>]) -> f64 {
     if r.is_finite() && r > 0.0 { r } else { 1.0 }
 }
 
+/// `--view`, checked.
+fn gif_view(a: &SimulateArgs) -> Result<Option<View>, CliError> {
+    a.view
+        .as_deref()
+        .map(|v| v.parse::<View>())
+        .transpose()
+        .map_err(|e| CliError::input(format!("--view: {e}")))
+}
+
+/// The model's DH table in numbers (`None` if an entry does not evaluate).
+fn dh_table(model: &Model) -> Option<(html::Dh, Vec<html::DhRow>)> {
+    let values = model.parameter_values();
+    let rows = model
+        .joints
+        .iter()
+        .map(|j| {
+            Some(html::DhRow {
+                a: j.a.eval(&values).ok()?,
+                alpha: j.alpha.eval(&values).ok()?,
+                d: j.d.eval(&values).ok()?,
+                theta: j.theta.eval(&values).ok()?,
+                prismatic: j.kind == JointKind::Prismatic,
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    let conv = match model.dh {
+        DhConvention::Standard => html::Dh::Standard,
+        DhConvention::Modified => html::Dh::Modified,
+    };
+    Some((conv, rows))
+}
+
+/// What [`write_page`] wrote.
+struct Page {
+    frames: usize,
+    every: usize,
+    bytes: u64,
+}
+
+/// Writes `arm.html`: the run in 3-D, joint axes from the model's DH table.
+fn write_page<const N: usize, D: Dynamics<N>>(
+    arm: &D,
+    traj: &Trajectory<N>,
+    p: &Plan,
+    title: &str,
+    sub: &str,
+) -> Result<Page, CliError> {
+    let dh = dh_table(&p.model);
+    let frames = html::Frames::of_run(arm, traj, dh.as_ref().map(|(c, r)| (*c, r.as_slice())));
+    let conv = dh.as_ref().map_or(html::Dh::Standard, |d| d.0);
+    let joints: Vec<html::JointInfo> = p
+        .model
+        .joints
+        .iter()
+        .zip(html::axis_points(conv, p.model.joints.len()))
+        .map(|(j, axis_at)| html::JointInfo {
+            name: j.name.clone(),
+            prismatic: j.kind == JointKind::Prismatic,
+            axis_at,
+        })
+        .collect();
+    let values = p.model.parameter_values();
+    let gravity = p
+        .model
+        .gravity
+        .clone()
+        .map(|g| g.eval(&values).unwrap_or(0.0));
+    let subtitle = format!("{sub}; {}", frames.describe());
+    let mut scene = frames.scene(title, &joints);
+    scene.subtitle = &subtitle;
+    scene.plane = animate::planar_plane(&frames.points);
+    scene.gravity = gravity;
+    let path = p.out.join("arm.html");
+    let stats = html::write_html(&path, &scene).map_err(|e| CliError::input(e.to_string()))?;
+    Ok(Page {
+        frames: stats.frames,
+        every: frames.stride,
+        bytes: stats.bytes,
+    })
+}
+
 /// Runs the simulation on `arm`, then writes the outputs and prints the summary.
 fn execute<const N: usize, D: Dynamics<N>>(
     arm: &D,
@@ -766,6 +856,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
     traj.write_csv(&csv).map_err(|e| io_error(&csv, e))?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
+    let mut html_info = Value::Null;
     if p.plots {
         let times = traj.times();
         let sub = format!("{}, dt = {} s", p.integrator, p.dt);
@@ -821,7 +912,9 @@ fn execute<const N: usize, D: Dynamics<N>>(
         // Each frame redraws the trace through all samples before it: on long runs the
         // animation gets every `stride`-th sample only (stride 1 up to MAX_TRACE samples).
         let stride = traj.len().div_ceil(MAX_TRACE).max(1);
-        let (plane, frames) = animate::project_planar(&arm_points(arm, &traj, stride));
+        let points = arm_points(arm, &traj, stride);
+        let view = p.view.unwrap_or_else(|| View::default_for(&points));
+        let frames = animate::project_view(&points, view);
         let gif_times: Vec<f64> = times.iter().step_by(stride).copied().collect();
         let every = p
             .every
@@ -830,17 +923,28 @@ fn execute<const N: usize, D: Dynamics<N>>(
         let title = format!("{name} ({})", p.integrator);
         let mut anim = Animation::new(&title, &frames, &gif_times, reach(&frames));
         anim.every = every;
-        anim.axis_labels = plane.axis_labels();
+        anim.axis_labels = view.axis_labels();
         let path = out.join("arm.gif");
         let g = animate::write_gif(&path, &anim).map_err(|e| CliError::input(e.to_string()))?;
         gif_info = json!({
             "frames": g.frames, "every": every * stride, "width": g.width, "height": g.height,
-            "bytes": g.bytes, "reach": anim.reach, "plane": format!("{plane:?}"),
+            "bytes": g.bytes, "reach": anim.reach, "view": view.name(),
         });
         written.push(format!(
             "arm.gif ({} frames, {:.2} MB)",
             g.frames,
             g.bytes as f64 / 1e6
+        ));
+
+        progress.writing("arm.html");
+        let page = write_page(arm, &traj, p, &title, &sub)?;
+        html_info = json!({
+            "frames": page.frames, "every": page.every, "bytes": page.bytes,
+        });
+        written.push(format!(
+            "arm.html ({} frames, {:.2} MB)",
+            page.frames,
+            page.bytes as f64 / 1e6
         ));
         progress.clear();
     }
@@ -892,6 +996,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             None => json!({ "at_rest": false, "tolerance": p.rest_tol, "min_span": REST_SPAN }),
         },
         "gif": gif_info,
+        "html": html_info,
         "outputs": written.iter().map(|w| w.split(' ').next().unwrap_or(w)).chain(["summary.json"]).collect::<Vec<_>>(),
     });
     let path = out.join("summary.json");
