@@ -66,6 +66,10 @@ pub struct Animation<'a> {
     pub axis_labels: [&'a str; 2],
     /// Whether to draw the trace of the end effector behind the arm.
     pub trace: bool,
+    /// A desired end-effector path, one point per sample (same length as `frames`): drawn
+    /// whole as a thin green line over the actual trace, with a green ring at the
+    /// current sample's desired point. `None` (the default) draws none.
+    pub desired: Option<&'a [[f64; 2]]>,
 }
 
 impl<'a> Animation<'a> {
@@ -82,6 +86,7 @@ impl<'a> Animation<'a> {
             frame_delay_ms: None,
             axis_labels: Plane::XY.axis_labels(),
             trace: true,
+            desired: None,
         }
     }
 
@@ -419,6 +424,27 @@ fn validate(path: &Path, anim: &Animation<'_>) -> Result<(), PlotError> {
             format!("time {i} is not finite ({})", anim.times[i]),
         ));
     }
+    if let Some(d) = anim.desired {
+        if d.len() != anim.frames.len() {
+            return Err(PlotError::invalid(
+                path,
+                format!(
+                    "{} desired points for {} samples",
+                    d.len(),
+                    anim.frames.len()
+                ),
+            ));
+        }
+        if let Some(i) = d
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(PlotError::invalid(
+                path,
+                format!("desired point {i} is not finite ({:?})", d[i]),
+            ));
+        }
+    }
     for (i, f) in anim.frames.iter().enumerate() {
         if f.is_empty() {
             return Err(PlotError::invalid(
@@ -492,6 +518,8 @@ const TEXT: RGBColor = RGBColor(30, 30, 30);
 const LINK: RGBColor = RGBColor(31, 119, 180);
 const TRACE: RGBColor = RGBColor(214, 39, 40);
 const JOINT_EDGE: RGBColor = RGBColor(30, 30, 30);
+/// The desired end-effector path (the palette's green).
+const DESIRED: RGBColor = RGBColor(44, 160, 44);
 
 fn render_frame(
     path: &Path,
@@ -574,6 +602,12 @@ fn draw_frame(
         let style = TRACE.stroke_width(l.px(2.0));
         chart.draw_series(polyline_chunks(&tip).map(|c| PathElement::new(c.to_vec(), style)))?;
     }
+    // The desired path on top of the actual trace, thinner: both stay visible.
+    if let Some(d) = anim.desired {
+        let path: Vec<(f64, f64)> = d.iter().map(pt).collect();
+        let style = DESIRED.stroke_width(l.px(1.0));
+        chart.draw_series(polyline_chunks(&path).map(|c| PathElement::new(c.to_vec(), style)))?;
+    }
     let points: Vec<(f64, f64)> = anim.frames[sample].iter().map(pt).collect();
     if points.len() >= 2 {
         chart.draw_series(std::iter::once(PathElement::new(
@@ -589,6 +623,14 @@ fn draw_frame(
             p,
             r,
             JOINT_EDGE.stroke_width(l.px(2.0)),
+        )))?;
+    }
+
+    if let Some(d) = anim.desired {
+        chart.draw_series(std::iter::once(Circle::new(
+            pt(&d[sample]),
+            l.px(7.0),
+            DESIRED.stroke_width(l.px(2.0)),
         )))?;
     }
 

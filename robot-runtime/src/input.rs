@@ -4,6 +4,9 @@
 //! AGPL, do not upgrade). The user writes them as in the script:
 //!
 //! - variables `t`, `q1`..`qN`, `qd1`..`qdN` (joints numbered from 1), constants `pi`, `e`;
+//! - the model's gravity torques `g1`..`gN` at the current `q` (so `--tau g1 --tau g2`
+//!   holds an arm still): an expression using them needs the arm, bound with
+//!   [`ExprTorque::with_arm`];
 //! - functions `sin cos tan asin acos atan atan2(y, x) sinh cosh tanh exp ln log` (natural
 //!   log, as MATLAB) `log2 log10 sqrt cbrt abs sign` (MATLAB's, `sign(0) = 0`)
 //!   `floor ceil round min max pow(x, y) hypot(x, y)`, operators `+ - * / % ^`, and
@@ -22,7 +25,7 @@ use evalexpr::{
 use nalgebra::SVector;
 use thiserror::Error;
 
-use crate::dynamics::sign;
+use crate::dynamics::{Dynamics, sign};
 
 /// A torque law for an `N`-joint arm.
 ///
@@ -148,6 +151,8 @@ struct Compiled {
 #[derive(Clone, Debug)]
 pub struct ExprTorque<const N: usize> {
     exprs: Vec<Compiled>,
+    /// Whether some expression reads `g1..gN`.
+    gravity: bool,
 }
 
 /// Functions the user can call by their plain names.
@@ -183,21 +188,28 @@ impl<const N: usize> ExprTorque<N> {
             check_tree(&tree, N).map_err(invalid)?;
             exprs.push(Compiled { source, tree });
         }
-        let input = ExprTorque { exprs };
+        let gravity = exprs.iter().any(|c| {
+            c.tree
+                .iter_read_variable_identifiers()
+                .any(|v| matches!(variable_slot(v, N), Some(Slot::G(_))))
+        });
+        let input = ExprTorque { exprs, gravity };
         let zero = SVector::zeros();
-        input.try_torque(0.0, &zero, &zero).map_err(|e| match e {
-            InputError::Evaluation {
-                joint,
-                expression,
-                message,
-                ..
-            } => InputError::Invalid {
-                joint,
-                expression,
-                message,
-            },
-            other => other,
-        })?;
+        input
+            .eval(0.0, &zero, &zero, Some(&zero))
+            .map_err(|e| match e {
+                InputError::Evaluation {
+                    joint,
+                    expression,
+                    message,
+                    ..
+                } => InputError::Invalid {
+                    joint,
+                    expression,
+                    message,
+                },
+                other => other,
+            })?;
         Ok(input)
     }
 
@@ -206,16 +218,49 @@ impl<const N: usize> ExprTorque<N> {
         self.exprs.iter().map(|c| c.source.as_str()).collect()
     }
 
+    /// Whether an expression uses the model's gravity torques `g1..gN` (then it needs
+    /// the arm: [`ExprTorque::with_arm`]).
+    pub fn uses_gravity(&self) -> bool {
+        self.gravity
+    }
+
+    /// The expressions evaluated with `arm`'s terms (`g1..gN` = `arm.gravity(q)`, computed
+    /// only when used): the input to simulate `arm` with.
+    pub fn with_arm<'a, D: Dynamics<N> + ?Sized>(&'a self, arm: &'a D) -> WithArm<'a, N, D> {
+        WithArm { expr: self, arm }
+    }
+
+    /// Evaluates with the gravity torques `g` (`None`: not available, an error if used).
     fn eval(
         &self,
         t: f64,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
+        g: Option<&SVector<f64, N>>,
     ) -> Result<SVector<f64, N>, InputError> {
+        if self.gravity && g.is_none() {
+            let (i, c) = self
+                .exprs
+                .iter()
+                .enumerate()
+                .find(|(_, c)| {
+                    c.tree
+                        .iter_read_variable_identifiers()
+                        .any(|v| matches!(variable_slot(v, N), Some(Slot::G(_))))
+                })
+                .unwrap_or((0, &self.exprs[0]));
+            return Err(InputError::Evaluation {
+                joint: i + 1,
+                expression: c.source.clone(),
+                t,
+                message: "the gravity torques g1.. need the arm: use ExprTorque::with_arm".into(),
+            });
+        }
         let ctx = VarContext::<N> {
             t: Value::Float(t),
             q: std::array::from_fn(|i| Value::Float(q[i])),
             qd: std::array::from_fn(|i| Value::Float(qd[i])),
+            g: std::array::from_fn(|i| Value::Float(g.map_or(0.0, |g| g[i]))),
         };
         let mut tau = SVector::zeros();
         for (i, c) in self.exprs.iter().enumerate() {
@@ -243,7 +288,7 @@ impl<const N: usize> TorqueInput<N> for ExprTorque<N> {
     /// Evaluates the expressions; a failure gives NaN torques (use
     /// [`try_torque`](TorqueInput::try_torque) to see the error; the integrators do).
     fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.eval(t, q, qd)
+        self.eval(t, q, qd, None)
             .unwrap_or_else(|_| SVector::repeat(f64::NAN))
     }
 
@@ -253,7 +298,35 @@ impl<const N: usize> TorqueInput<N> for ExprTorque<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, InputError> {
-        self.eval(t, q, qd)
+        self.eval(t, q, qd, None)
+    }
+}
+
+/// Text expressions bound to an arm, so that they can use its terms (`g1..gN`); made by
+/// [`ExprTorque::with_arm`].
+pub struct WithArm<'a, const N: usize, D: ?Sized> {
+    expr: &'a ExprTorque<N>,
+    arm: &'a D,
+}
+
+impl<const N: usize, D: Dynamics<N> + ?Sized> TorqueInput<N> for WithArm<'_, N, D> {
+    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
+        self.try_torque(t, q, qd)
+            .unwrap_or_else(|_| SVector::repeat(f64::NAN))
+    }
+
+    fn try_torque(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, InputError> {
+        if self.expr.gravity {
+            let g = self.arm.gravity(q);
+            self.expr.eval(t, q, qd, Some(&g))
+        } else {
+            self.expr.eval(t, q, qd, None)
+        }
     }
 }
 
@@ -280,9 +353,9 @@ fn check_tree(node: &Node, n: usize) -> Result<(), String> {
     for name in node.iter_read_variable_identifiers() {
         if variable_slot(name, n).is_none() {
             let names = if n == 1 {
-                "t, q1, qd1, pi, e".to_owned()
+                "t, q1, qd1, g1, pi, e".to_owned()
             } else {
-                format!("t, q1..q{n}, qd1..qd{n}, pi, e")
+                format!("t, q1..q{n}, qd1..qd{n}, g1..g{n}, pi, e")
             };
             return Err(format!("unknown variable `{name}` (known: {names})"));
         }
@@ -295,6 +368,8 @@ enum Slot {
     T,
     Q(usize),
     Qd(usize),
+    /// The model's gravity torque of a joint.
+    G(usize),
     Pi,
     E,
 }
@@ -318,6 +393,8 @@ fn variable_slot(name: &str, n: usize) -> Option<Slot> {
         _ => {
             if let Some(rest) = name.strip_prefix("qd") {
                 joint(rest).map(Slot::Qd)
+            } else if let Some(rest) = name.strip_prefix('g') {
+                joint(rest).map(Slot::G)
             } else {
                 name.strip_prefix('q').and_then(joint).map(Slot::Q)
             }
@@ -333,6 +410,7 @@ struct VarContext<const N: usize> {
     t: Value,
     q: [Value; N],
     qd: [Value; N],
+    g: [Value; N],
 }
 
 impl<const N: usize> Context for VarContext<N> {
@@ -341,6 +419,7 @@ impl<const N: usize> Context for VarContext<N> {
             Slot::T => &self.t,
             Slot::Q(i) => &self.q[i],
             Slot::Qd(i) => &self.qd[i],
+            Slot::G(i) => &self.g[i],
             Slot::Pi => &PI_VALUE,
             Slot::E => &E_VALUE,
         })

@@ -2,6 +2,7 @@
 //! forward dynamics, integrators, torque inputs, trajectories and their outputs.
 
 pub mod atomic;
+pub mod control;
 pub mod dynamics;
 pub mod forward;
 pub mod input;
@@ -17,6 +18,7 @@ pub mod html;
 #[cfg(feature = "plots")]
 pub mod plot;
 
+pub use control::{ClosedLoop, Controller};
 pub use dynamics::{Dynamics, Terms, sign};
 pub use forward::{DynamicsError, FrictionModel, forward_dynamics};
 pub use input::{ConstantTorque, ExprTorque, TorqueInput, ZeroTorque};

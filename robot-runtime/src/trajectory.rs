@@ -219,10 +219,26 @@ impl<const N: usize> Trajectory<N> {
     }
 
     /// Writes the CSV (header and one line per sample) to `out`.
-    pub fn write_csv_to<W: Write>(&self, mut out: W) -> io::Result<()> {
-        writeln!(out, "{}", Self::csv_header_for(self.dof))?;
+    pub fn write_csv_to<W: Write>(&self, out: W) -> io::Result<()> {
+        self.write_csv_with_columns_to(out, &[], &[])
+    }
+
+    /// Writes the CSV with extra columns after the usual ones: `names[k]` heads column `k`,
+    /// `columns[k][i]` is its value at sample `i` (a missing value is written as NaN).
+    pub fn write_csv_with_columns_to<W: Write>(
+        &self,
+        mut out: W,
+        names: &[String],
+        columns: &[Vec<f64>],
+    ) -> io::Result<()> {
+        let mut header = Self::csv_header_for(self.dof);
+        for name in names {
+            header.push(',');
+            header.push_str(name);
+        }
+        writeln!(out, "{header}")?;
         let mut line = String::with_capacity(32 * (4 * N + 4));
-        for s in &self.samples {
+        for (k, s) in self.samples.iter().enumerate() {
             line.clear();
             push_number(&mut line, s.t);
             for v in [&s.q, &s.qd, &s.qdd, &s.tau] {
@@ -234,6 +250,10 @@ impl<const N: usize> Trajectory<N> {
             for x in [s.kinetic_energy, s.potential_energy, s.total_energy()] {
                 line.push(',');
                 push_number(&mut line, x);
+            }
+            for c in columns.iter().take(names.len()) {
+                line.push(',');
+                push_number(&mut line, c.get(k).copied().unwrap_or(f64::NAN));
             }
             line.push('\n');
             out.write_all(line.as_bytes())?;
@@ -247,6 +267,20 @@ impl<const N: usize> Trajectory<N> {
         // Writing to a Vec cannot fail.
         let _ = self.write_csv_to(&mut buf);
         String::from_utf8(buf).unwrap_or_default()
+    }
+
+    /// [`Trajectory::write_csv_with_columns_to`] into `path`, atomically.
+    pub fn write_csv_with_columns(
+        &self,
+        path: impl AsRef<Path>,
+        names: &[String],
+        columns: &[Vec<f64>],
+    ) -> io::Result<()> {
+        write_atomically(
+            path.as_ref(),
+            |w| self.write_csv_with_columns_to(w, names, columns),
+            |e| e,
+        )
     }
 
     /// Writes the CSV to `path` atomically: a temporary file next to it is written, synced
