@@ -139,7 +139,7 @@ fn a_padded_runtime_model_runs_exactly_as_the_exact_one() {
         let tb = simulate(&padded, &ZeroTorque, &b).unwrap();
         assert_eq!(ta.len(), tb.len());
         for (x, y) in ta.samples().iter().zip(tb.samples()) {
-            assert_eq!(&x.q.as_slice()[..], &y.q.as_slice()[..6], "{kind}");
+            assert_eq!(x.q.as_slice(), &y.q.as_slice()[..6], "{kind}");
             assert!(y.q.as_slice()[6..].iter().all(|&v| v == 0.0));
             assert_eq!(x.kinetic_energy, y.kinetic_energy);
         }
