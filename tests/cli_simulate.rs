@@ -148,8 +148,14 @@ fn default_run_is_the_lecture_arm_hanging_down_with_all_outputs() {
     assert!((f(&s["final"]["q"][0]) + FRAC_PI_2).abs() < 1e-2);
     // Falling from rest at P = 0 to hanging down: E = -g (m1 a1 + m2 (a1 + a2)).
     let hanging = -9.81 * (2.0 * 0.5 + 0.9);
-    assert!((f(&s["energy"]["drift"]) - hanging).abs() < 1e-2, "{s}");
-    assert!(f(&s["energy"]["max_abs_deviation"]) >= f(&s["energy"]["drift"]).abs());
+    assert!((f(&s["energy"]["change"]) - hanging).abs() < 1e-2, "{s}");
+    assert!(f(&s["energy"]["max_abs_deviation"]) >= f(&s["energy"]["change"]).abs());
+    // The change is friction's loss (no input works here) plus the scheme's drift.
+    let e = &s["energy"];
+    assert_eq!(f(&e["input_work"]), 0.0);
+    assert!(f(&e["friction_loss"]) > 0.0);
+    let balance = f(&e["input_work"]) - f(&e["friction_loss"]) + f(&e["drift"]);
+    assert!((balance - f(&e["change"])).abs() < 1e-9, "{s}");
     assert_eq!(s["rest"]["at_rest"], true);
     assert!(f(&s["rest"]["since_t"]) > 5.0 && f(&s["rest"]["since_t"]) < 11.0);
     assert_eq!(s["gif"]["frames"], 121);
@@ -303,7 +309,7 @@ fn scenario_files_and_flag_overrides() {
     assert_eq!(rows[0][1], FRAC_PI_2);
 }
 
-/// The lecture's table (spec/lecture-2r.md): what each shipped scenario must show.
+/// The lecture's table (docs/lecture.md): what each shipped scenario must show.
 #[test]
 fn the_lecture_runs_show_what_the_lecture_saw() {
     let run = |name: &str| {

@@ -247,7 +247,7 @@ fn every_model_matches_the_symbolic_core() {
 
 #[test]
 fn the_lecture_equations() {
-    // spec/lecture-2r.md (5)-(8) with the script's parameters.
+    // docs/lecture.md (5)-(8) with the script's parameters.
     let arm = Planar2R::default();
     let (m1, m2, a1, a2, g) = (2.0, 1.0, 0.5, 0.4, 9.81);
     let q = SVector::<f64, 2>::from([0.7, -0.4]);

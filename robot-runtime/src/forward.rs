@@ -29,6 +29,17 @@ pub enum FrictionModel {
         /// Joint speed (rad/s or m/s) over which the Coulomb torque ramps up; must be > 0.
         velocity_scale: f64,
     },
+    /// Stick-slip (Karnopp-style) Coulomb friction: a sliding joint (`qd != 0`) feels
+    /// `b qd + c sign(qd)` as in the exact law; a joint at rest (`qd == 0` exactly) with
+    /// `c > 0` *sticks*, its friction being whatever torque keeps it at rest, as long as that
+    /// stays within `c`; beyond, it breaks free under `c` in the direction of the push.
+    /// Several joints at rest are solved together ([`stick_slip_accelerations`]).
+    ///
+    /// The integrators make a joint whose velocity crosses zero land on exactly zero (the
+    /// fixed-step schemes at the end of the step, rk45 at the located crossing: an event)
+    /// when it would stick there, so an arm under a load below its Coulomb level stops and
+    /// stays stopped instead of chattering and creeping.
+    StickSlip,
 }
 
 impl FrictionModel {
@@ -40,7 +51,9 @@ impl FrictionModel {
         qd: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         match *self {
-            FrictionModel::Exact => arm.friction(qd),
+            // Sticking joints are at rest: their friction does no work, and the sliding ones
+            // feel the exact law.
+            FrictionModel::Exact | FrictionModel::StickSlip => arm.friction(qd),
             FrictionModel::Smooth { velocity_scale } => smooth_friction(arm, qd, velocity_scale),
         }
     }
@@ -140,7 +153,93 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
             let swap = arm.friction(qd) - smooth_friction(arm, qd, velocity_scale);
             arm.forward_dynamics(q, qd, &(tau + swap))
         }
+        FrictionModel::StickSlip => stick_slip_accelerations(arm, q, qd, tau).map(|(a, _)| a),
     }
+}
+
+/// Forward dynamics under [`FrictionModel::StickSlip`]: the accelerations, and which joints
+/// stick (are at rest with `c > 0` and held there by a friction torque within `c`).
+///
+/// With no joint at rest this is the exact law's [`Dynamics::forward_dynamics`]. Otherwise
+/// the joints at rest start as stuck: their accelerations are zero and their friction is the
+/// constraint torque that holds them, solved with the coupling through M. A stuck joint whose
+/// holding torque would exceed its Coulomb level `c` (the one most over, first) is released:
+/// its friction becomes `c` opposing the push, and the rest is solved again.
+pub fn stick_slip_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+) -> Result<(SVector<f64, N>, [bool; N]), DynamicsError> {
+    let (b, c) = arm.friction_coefficients();
+    let mut stuck = [false; N];
+    for i in 0..N {
+        stuck[i] = qd[i] == 0.0 && c[i] > 0.0;
+    }
+    if !stuck.contains(&true) {
+        return arm.forward_dynamics(q, qd, tau).map(|a| (a, stuck));
+    }
+    let terms = arm.terms(q, qd);
+    // Net torque on each joint besides friction and inertia.
+    let load = tau - terms.other_effects - terms.gravity;
+    // Direction of the Coulomb torque of a released joint at rest.
+    let mut push = [0.0_f64; N];
+    loop {
+        let mut held = terms;
+        for i in 0..N {
+            held.friction[i] = if stuck[i] {
+                // The row becomes qdd_i = 0: friction takes all of the load.
+                load[i]
+            } else if qd[i] == 0.0 {
+                c[i] * push[i]
+            } else {
+                b[i] * qd[i] + c[i] * crate::dynamics::sign(qd[i])
+            };
+        }
+        for i in (0..N).filter(|&i| stuck[i]) {
+            let diag = held.mass_matrix[(i, i)];
+            for k in 0..N {
+                held.mass_matrix[(i, k)] = 0.0;
+                held.mass_matrix[(k, i)] = 0.0;
+            }
+            held.mass_matrix[(i, i)] = diag;
+        }
+        let mut qdd = solve_accelerations(&held, q, tau)?;
+        for i in (0..N).filter(|&i| stuck[i]) {
+            qdd[i] = 0.0;
+        }
+        // The holding torques: what friction must supply for M qdd = load - F on stuck rows.
+        let inertial = terms.mass_matrix * qdd;
+        let mut worst: Option<(usize, f64, f64)> = None;
+        for i in (0..N).filter(|&i| stuck[i]) {
+            let hold = load[i] - inertial[i];
+            let over = hold.abs() / c[i];
+            if over > 1.0 + 1e-12 && worst.is_none_or(|(_, o, _)| over > o) {
+                worst = Some((i, over, hold));
+            }
+        }
+        match worst {
+            Some((i, _, hold)) => {
+                stuck[i] = false;
+                push[i] = hold.signum();
+            }
+            None => return Ok((qdd, stuck)),
+        }
+    }
+}
+
+/// Whether joint `i`, at rest, would stick at `(q, qd)` under `tau` (the stick-slip law
+/// with `qd_i` set to exactly zero).
+pub fn would_stick<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+    i: usize,
+) -> Result<bool, DynamicsError> {
+    let mut at_rest = *qd;
+    at_rest[i] = 0.0;
+    stick_slip_accelerations(arm, q, &at_rest, tau).map(|(_, stuck)| stuck[i])
 }
 
 /// The default of [`Dynamics::forward_dynamics`]: [`Dynamics::terms`], then the L D L^T

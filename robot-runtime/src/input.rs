@@ -102,7 +102,7 @@ pub enum InputError {
         got: usize,
     },
     /// The text does not parse, or uses something that is not allowed.
-    #[error("torque expression for joint {joint} (`{expression}`): {message}")]
+    #[error("torque expression for joint {joint} (`{}`): {message}", excerpt(.expression))]
     Invalid {
         /// Joint number, from 1.
         joint: usize,
@@ -112,7 +112,10 @@ pub enum InputError {
         message: String,
     },
     /// Evaluation failed during a run.
-    #[error("torque expression for joint {joint} (`{expression}`) failed at t = {t}: {message}")]
+    #[error(
+        "torque expression for joint {joint} (`{}`) failed at t = {t}: {message}",
+        excerpt(.expression)
+    )]
     Evaluation {
         /// Joint number, from 1.
         joint: usize,
@@ -183,6 +186,7 @@ impl<const N: usize> ExprTorque<N> {
             if source.trim().is_empty() {
                 return Err(invalid("empty expression (write 0 for no torque)".into()));
             }
+            check_size(&source).map_err(invalid)?;
             let mut tree = build_operator_tree(&source).map_err(|e| invalid(e.to_string()))?;
             floats_only(&mut tree);
             check_tree(&tree, N).map_err(invalid)?;
@@ -328,6 +332,70 @@ impl<const N: usize, D: Dynamics<N> + ?Sized> TorqueInput<N> for WithArm<'_, N, 
             self.expr.eval(t, q, qd, None)
         }
     }
+}
+
+/// Longest torque text accepted, in bytes.
+pub const MAX_TEXT_LEN: usize = 10_000;
+/// Most operators (and commas) in one torque text.
+pub const MAX_OPERATORS: usize = 1_000;
+/// Deepest nesting of parentheses in one torque text.
+pub const MAX_NESTING: usize = 64;
+/// Longest run of signs and `!` in a row (`- - x`).
+const MAX_SIGN_RUN: usize = 8;
+
+/// Bounds the size and depth of a text before evalexpr sees it: evalexpr parses and
+/// evaluates by recursion (a deep text overflows the stack) and re-walks its tree for each
+/// prefix operator (a long run of signs takes quadratic time).
+fn check_size(text: &str) -> Result<(), String> {
+    if text.len() > MAX_TEXT_LEN {
+        return Err(format!(
+            "the expression is {} bytes long; the limit is {MAX_TEXT_LEN}",
+            text.len()
+        ));
+    }
+    let (mut depth, mut operators, mut run) = (0_usize, 0_usize, 0_usize);
+    for c in text.chars() {
+        match c {
+            '(' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(format!(
+                        "parentheses nested more than {MAX_NESTING} levels deep"
+                    ));
+                }
+            }
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if "+-*/%^!&|<>=,".contains(c) {
+            operators += 1;
+            if operators > MAX_OPERATORS {
+                return Err(format!(
+                    "more than {MAX_OPERATORS} operators in one expression"
+                ));
+            }
+        }
+        if "+-!".contains(c) {
+            run += 1;
+            if run > MAX_SIGN_RUN {
+                return Err(format!("more than {MAX_SIGN_RUN} signs in a row"));
+            }
+        } else if !c.is_whitespace() {
+            run = 0;
+        }
+    }
+    Ok(())
+}
+
+/// The start of a long expression text, for messages.
+fn excerpt(text: &str) -> String {
+    const SHOWN: usize = 60;
+    let count = text.chars().count();
+    if count <= SHOWN + 20 {
+        return text.to_owned();
+    }
+    let head: String = text.chars().take(SHOWN).collect();
+    format!("{head}... ({count} characters)")
 }
 
 /// Rewrites every integer literal as a float, so that arithmetic is never integer arithmetic.

@@ -71,7 +71,7 @@ use thiserror::Error;
 
 use crate::dynamics::Dynamics;
 pub use crate::forward::FrictionModel;
-use crate::forward::{DynamicsError, forward_dynamics_with};
+use crate::forward::{DynamicsError, forward_dynamics_with, would_stick};
 use crate::input::{InputError, TorqueInput};
 use crate::trajectory::{IntegratorStats, Sample, Trajectory};
 
@@ -493,9 +493,10 @@ pub enum SimError<const N: usize> {
     },
     /// rk45 needed more than `max_steps` steps.
     #[error(
-        "rk45 gave up at t = {t} s after {steps} steps (max_steps); loosen rtol/atol or \
-         raise max_steps. If a joint with Coulomb friction sticks there, the exact \
-         c sign(qd) law makes any adaptive step size collapse: use FrictionModel::Smooth \
+        "rk45 gave up at t = {t} s after {steps} steps (the limit, --max-steps); loosen \
+         --rtol/--atol or raise --max-steps. If a joint with Coulomb friction sticks there, \
+         the exact c sign(qd) law makes any adaptive step size collapse: use \
+         --friction stick-slip (FrictionModel::StickSlip; or smooth, FrictionModel::Smooth), \
          or a fixed-step integrator"
     )]
     StepLimit {
@@ -510,7 +511,8 @@ pub enum SimError<const N: usize> {
     /// tolerances cannot follow).
     #[error(
         "rk45 step size {h:e} s at t = {t} s is below rounding level; the problem is too \
-         stiff or singular there for rtol/atol"
+         stiff or singular there for --rtol/--atol (with Coulomb friction, try \
+         --friction stick-slip)"
     )]
     StepTooSmall {
         /// Time reached.
@@ -1125,6 +1127,7 @@ where
         if i == n {
             break;
         }
+        let before = state.1;
         state = match fixed_step_from(config.integrator, system, t, &state.0, &state.1, &a, dt) {
             Ok(s) => s,
             Err(e) => return Err(run.failed(t, i, e)),
@@ -1132,12 +1135,140 @@ where
         run.stats.accepted_steps += 1;
         run.stats.function_evaluations += extra;
         let t_next = (i + 1) as f64 * dt;
+        if system.friction == FrictionModel::StickSlip {
+            if let Err(e) = land_sticking(system, t_next, &before, &mut state) {
+                return Err(run.failed(t_next, i + 1, e));
+            }
+        }
         energies = match run.guard.check(arm, &state.0, &state.1) {
             Ok(e) => e,
             Err(reason) => return Err(run.blow_up(t_next, i + 1, reason)),
         };
     }
     Ok(run.finish())
+}
+
+/// Joints with Coulomb friction whose velocity went from nonzero to zero or through zero
+/// between `before` and `after`.
+fn crossings<'a, const N: usize>(
+    coulomb: &'a SVector<f64, N>,
+    before: &'a SVector<f64, N>,
+    after: &'a SVector<f64, N>,
+) -> impl Iterator<Item = usize> + 'a {
+    (0..N).filter(move |&i| {
+        coulomb[i] > 0.0
+            && before[i] != 0.0
+            && (after[i] == 0.0 || after[i].signum() != before[i].signum())
+    })
+}
+
+/// Stick-slip after a fixed step: a joint whose velocity crossed zero during the step and
+/// that would stick at the new state (its holding torque within its Coulomb level) lands on
+/// exactly zero velocity, where the law then holds it.
+fn land_sticking<const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    t: f64,
+    before: &SVector<f64, N>,
+    state: &mut State<N>,
+) -> Result<(), StepError>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    let (_, coulomb) = system.arm.friction_coefficients();
+    let crossed: Vec<usize> = crossings(&coulomb, before, &state.1).collect();
+    for i in crossed {
+        let tau = system.input.try_torque(t, &state.0, &state.1)?;
+        if would_stick(system.arm, &state.0, &state.1, &tau, i)? {
+            state.1[i] = 0.0;
+        }
+    }
+    settle_slow(system, t, state).map(|_| ())
+}
+
+/// Speed (rad/s or m/s) below which a sliding joint with Coulomb friction that would stick
+/// is taken to be at rest (the band of Karnopp's model).
+pub const STICK_BAND: f64 = 1e-6;
+
+/// Sets to zero the velocity of every sliding joint with Coulomb friction slower than
+/// [`STICK_BAND`] that would stick at `state`; returns whether any did.
+fn settle_slow<const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    t: f64,
+    state: &mut State<N>,
+) -> Result<bool, StepError>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    let (_, coulomb) = system.arm.friction_coefficients();
+    let mut settled = false;
+    for i in 0..N {
+        let v = state.1[i];
+        if coulomb[i] > 0.0 && v != 0.0 && v.abs() <= STICK_BAND {
+            let tau = system.input.try_torque(t, &state.0, &state.1)?;
+            if would_stick(system.arm, &state.0, &state.1, &tau, i)? {
+                state.1[i] = 0.0;
+                settled = true;
+            }
+        }
+    }
+    Ok(settled)
+}
+
+/// rk45 under stick-slip: the earliest zero crossing of a sliding joint's velocity within an
+/// accepted step (by bisection on the dense output), as a fraction of the step and the
+/// joint. A velocity that ends the step within `atol` of zero and shrinking counts as a
+/// crossing at the end, so that a step size aimed at the crossing lands there.
+fn first_crossing<const N: usize>(
+    coulomb: &SVector<f64, N>,
+    y0: &State<N>,
+    y1: &State<N>,
+    dense: &Dense<N>,
+    atol: f64,
+) -> Option<(f64, usize)> {
+    let mut best: Option<(f64, usize)> = None;
+    for i in 0..N {
+        if coulomb[i] <= 0.0 || y0.1[i] == 0.0 {
+            continue;
+        }
+        let s0 = y0.1[i].signum();
+        let crossed = y1.1[i] == 0.0 || y1.1[i].signum() != s0;
+        let theta = if crossed {
+            let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if dense.at(mid).1[i] * s0 > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            hi
+        } else if y1.1[i].abs() <= atol && y1.1[i].abs() < y0.1[i].abs() {
+            1.0
+        } else {
+            continue;
+        };
+        if best.is_none_or(|(b, _)| theta < b) {
+            best = Some((theta, i));
+        }
+    }
+    best
+}
+
+/// The linear estimate of where a rejected trial's sliding joint velocities first cross
+/// zero, as a fraction of the trial step.
+fn crossing_estimate<const N: usize>(
+    coulomb: &SVector<f64, N>,
+    y0: &SVector<f64, N>,
+    y1: &SVector<f64, N>,
+) -> Option<f64> {
+    crossings(coulomb, y0, y1)
+        .map(|i| y0[i] / (y0[i] - y1[i]))
+        .fold(None, |acc: Option<f64>, th| {
+            Some(acc.map_or(th, |a| a.min(th)))
+        })
 }
 
 /// Hairer's initial step guess (one extra evaluation).
@@ -1208,6 +1339,8 @@ where
     let mut next = 1_usize;
     let mut last_rejected = false;
     let mut steps = 0_usize;
+    let stick_slip = system.friction == FrictionModel::StickSlip;
+    let (_, coulomb) = arm.friction_coefficients();
     while next <= n {
         if steps >= config.max_steps {
             let trajectory = Box::new(run.finish());
@@ -1243,11 +1376,20 @@ where
             Some(s) if err <= 1.0 => (s, err),
             _ => {
                 run.stats.rejected_steps += 1;
-                let factor = if err.is_finite() {
+                let mut factor = if err.is_finite() {
                     (config.safety * err.powf(-0.2)).max(config.min_factor)
                 } else {
                     config.min_factor
                 };
+                // Stick-slip: a trial through a velocity zero crossing sees the friction
+                // jump; aim the next trial at the crossing instead of shrinking blindly.
+                if let Some(theta) = trial
+                    .as_ref()
+                    .filter(|_| stick_slip)
+                    .and_then(|s| crossing_estimate(&coulomb, &y.1, &s.y.1))
+                {
+                    factor = theta.clamp(1e-3, 0.95);
+                }
                 h *= factor.min(1.0);
                 last_rejected = true;
                 continue;
@@ -1257,17 +1399,41 @@ where
         if let Err(reason) = run.guard.check(arm, &s.y.0, &s.y.1) {
             return Err(run.blow_up(t_new, next, reason));
         }
-        // Only steps that contain a sample need the dense output coefficients.
-        if next as f64 * dt <= t_new {
-            let dense = Dense::new(&y, &s, h);
+        // Only steps that contain a sample (or may hold a stick-slip event) need the dense
+        // output coefficients.
+        let dense = (stick_slip || next as f64 * dt <= t_new).then(|| Dense::new(&y, &s, h));
+        // The step's end, or the first zero crossing of a sliding joint's velocity in it:
+        // there the joint's velocity is exactly zero and the step ends (an event).
+        let mut end = (t_new, s.y, false);
+        if let Some((theta, i)) = dense
+            .as_ref()
+            .filter(|_| stick_slip)
+            .and_then(|d| first_crossing(&coulomb, &y, &s.y, d, config.atol))
+        {
+            let (te, mut ye) = match &dense {
+                Some(d) if theta < 1.0 => (t + theta * h, d.at(theta)),
+                _ => (t_new, s.y),
+            };
+            ye.1[i] = 0.0;
+            end = (te, ye, true);
+        }
+        // A sliding joint barely moving that would stick lands at rest too: the step size
+        // need not resolve each of its tiny zero crossings.
+        if stick_slip {
+            match settle_slow(system, end.0, &mut end.1) {
+                Ok(settled) => end.2 |= settled,
+                Err(e) => return Err(run.failed(end.0, next, e)),
+            }
+        }
+        if let Some(dense) = dense.as_ref().filter(|_| next as f64 * dt <= end.0) {
             while next <= n {
                 let ts = next as f64 * dt;
-                if ts > t_new {
+                if ts > end.0 {
                     break;
                 }
                 // The step's own end point needs no interpolation.
-                let ys = if next == n || ts == t_new {
-                    s.y
+                let ys = if next == n || ts == end.0 {
+                    end.1
                 } else {
                     dense.at(((ts - t) / h).clamp(0.0, 1.0))
                 };
@@ -1281,9 +1447,17 @@ where
                 next += 1;
             }
         }
-        t = t_new;
-        y = s.y;
-        k1 = s.k[6];
+        t = end.0;
+        y = end.1;
+        k1 = if end.2 {
+            run.stats.function_evaluations += 1;
+            match deriv(system, t, &y) {
+                Ok(k) => k,
+                Err(e) => return Err(run.failed(t, next, e)),
+            }
+        } else {
+            s.k[6]
+        };
         let grow = if err == 0.0 {
             config.max_factor
         } else {

@@ -82,6 +82,7 @@ fn rk45_with_coulomb_friction_needs_the_smooth_law() {
         "{err}"
     );
     assert!(err.to_string().contains("FrictionModel::Smooth"), "{err}");
+    assert!(err.to_string().contains("--friction stick-slip"), "{err}");
     // The smooth law: the lecture's settling, in a few thousand steps.
     cfg.friction = FrictionModel::Smooth {
         velocity_scale: 1e-2,

@@ -1,4 +1,4 @@
-//! The lecture's reference case (spec/lecture-2r.md) with the lecture's Euler.
+//! The lecture's reference case (docs/lecture.md) with the lecture's Euler.
 
 mod common;
 

@@ -62,6 +62,8 @@ pub enum ParamMode {
     Symbolic,
     /// Parameters are replaced by these values (missing ones by their defaults).
     Folded(HashMap<String, f64>),
+    /// Only these parameters are replaced by these values; the others stay symbols.
+    Partial(HashMap<String, f64>),
 }
 
 /// An error while lowering an expression.
@@ -287,9 +289,21 @@ impl Lowering {
                 }
                 None
             }
-            ParamMode::Folded(values) => {
+            ParamMode::Folded(values) | ParamMode::Partial(values) => {
+                let partial = matches!(mode, ParamMode::Partial(_));
                 let mut exact = HashMap::new();
                 for p in &model.parameters {
+                    if partial && !values.contains_key(&p.name) {
+                        by_text.insert(p.name.clone(), symbols.symbols.len() as u16);
+                        symbols.symbols.push(Symbol {
+                            name: p.name.clone(),
+                            kind: SymbolKind::Parameter {
+                                default: p.value,
+                                doc: p.doc.clone(),
+                            },
+                        });
+                        continue;
+                    }
                     let v = values.get(&p.name).copied().unwrap_or(p.value);
                     let r = match values.get(&p.name) {
                         Some(v) => rat_of_f64(*v),
@@ -358,13 +372,8 @@ impl Lowering {
                     .ok_or_else(|| LowerError(format!("`{s}` is not a decimal number")))?,
             ),
             PExpr::Pi => self.atom(e),
-            PExpr::Param(name) => match &self.folded {
-                Some(values) => Expr::constant(
-                    values
-                        .get(name)
-                        .cloned()
-                        .ok_or_else(|| LowerError(format!("unknown parameter `{name}`")))?,
-                ),
+            PExpr::Param(name) => match self.folded.as_ref().and_then(|f| f.get(name)) {
+                Some(value) => Expr::constant(value.clone()),
                 None => match self.by_text.get(name) {
                     Some(&id) => Expr::var(Var::Param(id)),
                     None => return Err(LowerError(format!("unknown parameter `{name}`"))),

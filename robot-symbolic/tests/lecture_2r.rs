@@ -11,7 +11,7 @@ fn derive(method: Method) -> Equations {
     Equations::derive(&model, &ParamMode::Symbolic, method).expect("derivation")
 }
 
-/// (5)-(8) of spec/lecture-2r.md with L1 = a1, L2 = a2 and g = +9.81 along -y.
+/// (5)-(8) of docs/lecture.md with L1 = a1, L2 = a2 and g = +9.81 along -y.
 const LECTURE: [(&str, &str); 10] = [
     ("M11", "m1*a1^2 + m2*a1^2 + m2*a2^2 + 2*m2*a1*a2*cos(q2)"),
     ("M12", "m2*a2^2 + m2*a1*a2*cos(q2)"),

@@ -523,7 +523,7 @@ fn oracle_is_self_consistent_on_long_arms() {
 
 #[test]
 fn the_lecture_arm() {
-    // spec/lecture-2r.md (5)-(8) as in the README.
+    // docs/lecture.md (5)-(8) as in the README.
     let text = include_str!("../../models/planar_2r.toml");
     let model = parse(text);
     let arm = NumArm::from_model(&model, &HashMap::new());

@@ -35,8 +35,8 @@ pub struct DeriveArgs {
     /// Derivation method (both give identical equations).
     #[arg(long, value_enum, default_value = "newton-euler")]
     pub method: MethodArg,
-    /// Fold parameters into numbers (NAME=VALUE, repeatable; `--fold` alone folds all at
-    /// their defaults).
+    /// Substitute a parameter's value (NAME=VALUE, repeatable); the others stay symbols
+    /// (with `--fold`, they take their defaults).
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
     /// Fold every parameter into its value.
@@ -60,8 +60,11 @@ pub enum MethodArg {
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     let model = load_model(&a.model)?;
     let set = super::args::settings(&a.set)?;
-    let mode = if a.fold || !set.is_empty() {
+    // --fold folds every parameter; --set alone substitutes only those it names.
+    let mode = if a.fold {
         ParamMode::Folded(set)
+    } else if !set.is_empty() {
+        ParamMode::Partial(set)
     } else {
         ParamMode::Symbolic
     };
@@ -82,8 +85,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
             out.push_str(&listing(p, &format!("{name} ({how})")));
             out.push('\n');
         }
-        print!("{out}");
-        return Ok(());
+        return super::print_stdout(&out);
     }
     if !closed_form_pays(&model) && !a.expand {
         return Err(CliError::input(format!(
@@ -103,6 +105,5 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
             serde_json::to_string_pretty(&report::json(&eq)).expect("JSON of strings") + "\n"
         }
     };
-    print!("{out}");
-    Ok(())
+    super::print_stdout(&out)
 }

@@ -80,6 +80,12 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
             .set_parameter(&name, v)
             .map_err(|e| CliError::input(format!("--set {name}: {e}")))?;
     }
+    if let Some(e) = model.value_errors().first() {
+        return Err(CliError::input(format!(
+            "{}: with these parameters, {e}",
+            a.model.display()
+        )));
+    }
     let choice = choose(&model, &ParamMode::Symbolic, Strategy::Auto)
         .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
     let ps = &choice.programs;
@@ -131,11 +137,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
             }
         }
     }
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&out).expect("JSON of numbers")
-    );
-    Ok(())
+    super::print_stdout(&(serde_json::to_string_pretty(&out).expect("JSON of numbers") + "\n"))
 }
 
 /// Whether every number in a JSON value is finite (serde_json turns NaN into null).

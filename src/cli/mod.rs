@@ -39,11 +39,24 @@ pub fn load_model(path: &Path) -> Result<Model, CliError> {
     match Model::load(path) {
         Ok(loaded) => {
             for w in &loaded.warnings {
-                eprintln!("{w}");
+                eprintln!("{}", w.report());
             }
             Ok(loaded.model)
         }
         Err(errors) => Err(CliError::input(errors.to_string().trim_end().to_string())),
+    }
+}
+
+/// Writes `text` to stdout. A closed pipe (`robot-sim derive ... | head -1`) ends the output
+/// quietly, as other command-line tools do; any other write error fails the run.
+pub fn print_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::run_failed(format!(
+            "cannot write to standard output: {e}"
+        ))),
+        _ => Ok(()),
     }
 }
 

@@ -13,7 +13,7 @@
 //! set = { g = 0 }              # parameter overrides
 //! ```
 //!
-//! Also `friction = "exact" | "smooth"`, `friction_scale`, `rtol`, `atol`, `every` and
+//! Also `friction = "exact" | "stick-slip" | "smooth"`, `friction_scale`, `rtol`, `atol`, `every` and
 //! `rest_tol`, as the flags of the same names. Unknown keys are errors; every error names
 //! the file, line and column.
 

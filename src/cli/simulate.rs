@@ -108,8 +108,11 @@ pub struct SimulateArgs {
     /// Write only trajectory.csv and summary.json.
     #[arg(long)]
     pub no_plots: bool,
-    /// Friction law: exact (the model's b qd + c sign(qd), default) or smooth
-    /// (b qd + c tanh(qd / scale): no chattering near rest).
+    /// Friction law: exact (the model's b qd + c sign(qd); the default but for rk45),
+    /// stick-slip (the same while sliding; a joint at rest sticks while the torque on it is
+    /// within c: no chattering, no creep; any integrator; rk45's default) or smooth
+    /// (b qd + c tanh(qd / scale)).
+
     #[arg(long, value_name = "LAW")]
     pub friction: Option<String>,
     /// Velocity scale of smooth friction [default: 0.01].
@@ -121,6 +124,9 @@ pub struct SimulateArgs {
     /// rk45 absolute tolerance [default: 1e-9].
     #[arg(long, allow_hyphen_values = true)]
     pub atol: Option<String>,
+    /// rk45: most steps (accepted and rejected) before giving up [default: 1000000].
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<usize>,
     /// GIF: every N-th sample is a frame (raised to keep at most 600 frames) [default: 10].
     #[arg(long, value_name = "N")]
     pub every: Option<usize>,
@@ -158,6 +164,7 @@ struct Plan {
     friction: FrictionModel,
     rtol: f64,
     atol: f64,
+    max_steps: usize,
     every: usize,
     rest_tol: f64,
     out: PathBuf,
@@ -282,6 +289,11 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
             .set_parameter(&name, v)
             .map_err(|e| CliError::input(format!("--set {name}: {e}")))?;
     }
+    if let Some(e) = model.value_errors().first() {
+        return Err(CliError::input(format!(
+            "{model_file}: with these parameters, {e}"
+        )));
+    }
     let integrator = match pick(a.integrator.clone(), "--integrator", &scen.integrator) {
         Some((name, at)) => name
             .parse::<IntegratorKind>()
@@ -322,19 +334,48 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         DEFAULT_FRICTION_SCALE,
     )?)?;
     let friction = match pick(a.friction.clone(), "--friction", &scen.friction) {
+        // The exact law's jump at qd = 0 collapses an adaptive step size where a joint
+        // sticks; rk45 defaults to the stick-slip law (the fixed-step schemes, the
+        // lecture's among them, keep the exact law).
+        None if integrator.is_adaptive() => FrictionModel::StickSlip,
         None => FrictionModel::Exact,
         Some((law, _)) if law == "exact" => FrictionModel::Exact,
         Some((law, _)) if law == "smooth" => FrictionModel::Smooth {
             velocity_scale: scale,
         },
+        Some((law, _)) if law == "stick-slip" => FrictionModel::StickSlip,
         Some((law, at)) => {
             return Err(CliError::input(format!(
-                "{at}: unknown friction law `{law}`; valid: exact, smooth"
+                "{at}: unknown friction law `{law}`; valid: exact, stick-slip, smooth"
             )));
         }
     };
+    // Flags that would be silently ignored are mistakes.
+    if a.friction_scale.is_some() && !matches!(friction, FrictionModel::Smooth { .. }) {
+        return Err(CliError::input(
+            "--friction-scale: applies only to --friction smooth",
+        ));
+    }
+    if !integrator.is_adaptive() {
+        for (given, flag) in [
+            (a.rtol.is_some(), "--rtol"),
+            (a.atol.is_some(), "--atol"),
+            (a.max_steps.is_some(), "--max-steps"),
+        ] {
+            if given {
+                return Err(CliError::input(format!(
+                    "{flag}: applies only to the adaptive integrator (--integrator rk45), not {integrator}"
+                )));
+            }
+        }
+    }
     let rtol = positive(num(&a.rtol, "--rtol", &scen.rtol, 1e-6)?)?;
     let atol = positive(num(&a.atol, "--atol", &scen.atol, 1e-9)?)?;
+    let max_steps = match a.max_steps {
+        Some(0) => return Err(CliError::input("--max-steps: must be at least 1")),
+        Some(k) => k,
+        None => SimConfig::<1>::default().max_steps,
+    };
     let every = match pick(a.every, "--every", &scen.every) {
         Some((0, at)) => return Err(CliError::input(format!("{at}: must be at least 1"))),
         Some((k, _)) => k,
@@ -368,6 +409,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         friction,
         rtol,
         atol,
+        max_steps,
         every,
         rest_tol,
         out: a.out.clone(),
@@ -418,6 +460,7 @@ fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
     config.friction = p.friction;
     config.rtol = p.rtol;
     config.atol = p.atol;
+    config.max_steps = p.max_steps;
     config
         .validate()
         .map_err(|e| CliError::input(format!("invalid simulation settings: {e}")))?;
@@ -660,6 +703,41 @@ fn rest<const N: usize>(traj: &Trajectory<N>, tol: f64) -> Option<Rest<N>> {
     })
 }
 
+/// Largest joint speed (rad/s or m/s) after the rest time for "came to rest" (the
+/// lecture's Euler chatters at a few 1e-2 rad/s around a resting joint).
+const REST_SPEED: f64 = 0.1;
+
+/// lecture-euler's energy drift, as a fraction of the energy exchanged, that earns a warning.
+const DRIFT_WARNING: f64 = 0.05;
+
+/// Work done on the arm over a run, by the trapezoidal rule over the samples.
+struct EnergyBalance {
+    /// Work of the input torques, `integral tau . qd dt`, J.
+    input_work: f64,
+    /// Energy dissipated by friction, `integral F(qd) . qd dt`, J (>= 0).
+    friction_loss: f64,
+}
+
+fn energy_balance<const N: usize, D: Dynamics<N>>(
+    arm: &D,
+    traj: &Trajectory<N>,
+    friction: FrictionModel,
+) -> EnergyBalance {
+    let power =
+        |x: &robot_sim::Sample<N>| (x.tau.dot(&x.qd), friction.friction(arm, &x.qd).dot(&x.qd));
+    let mut out = EnergyBalance {
+        input_work: 0.0,
+        friction_loss: 0.0,
+    };
+    for w in traj.samples().windows(2) {
+        let (a, b) = (power(&w[0]), power(&w[1]));
+        let h = 0.5 * (w[1].t - w[0].t);
+        out.input_work += h * (a.0 + b.0);
+        out.friction_loss += h * (a.1 + b.1);
+    }
+    out
+}
+
 /// `[a, b]` with 3 decimals.
 fn fmt_vec<const N: usize>(v: &SVector<f64, N>, dof: usize) -> String {
     let items: Vec<String> = v
@@ -845,8 +923,23 @@ fn execute<const N: usize, D: Dynamics<N>>(
         .iter()
         .map(|e| (e - e0).abs())
         .fold(0.0, f64::max);
-    let drift = last.total_energy() - e0;
-    let rest = rest(&traj, p.rest_tol);
+    let change = last.total_energy() - e0;
+    let balance = energy_balance(arm, &traj, p.friction);
+    // What the energy change does not account for: the integrator's error.
+    let drift = change - (balance.input_work - balance.friction_loss);
+    let rest = rest(&traj, p.rest_tol).filter(|r| r.max_speed <= REST_SPEED);
+    if p.integrator == IntegratorKind::LectureEuler {
+        let scale = balance.input_work.abs() + balance.friction_loss.abs() + max_dev;
+        if scale > 0.0 && drift.abs() > DRIFT_WARNING * scale {
+            eprintln!(
+                "warning: the energy balance drifts by {drift:.4} J ({:.0}% of the energy \
+                 exchanged): lecture-euler is first order and not energy-consistent; \
+                 --integrator rk4 (or rk45) gives a physical run",
+                100.0 * drift.abs() / scale
+            );
+        }
+    }
+
 
     // Outputs.
     let out = &p.out;
@@ -966,6 +1059,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         "friction": match p.friction {
             FrictionModel::Exact => json!("exact"),
             FrictionModel::Smooth { velocity_scale } => json!({ "smooth": velocity_scale }),
+            FrictionModel::StickSlip => json!("stick-slip"),
         },
         "dt": p.dt,
         "duration": p.duration,
@@ -985,6 +1079,9 @@ fn execute<const N: usize, D: Dynamics<N>>(
         "energy": {
             "initial": e0,
             "final": last.total_energy(),
+            "change": change,
+            "input_work": balance.input_work,
+            "friction_loss": balance.friction_loss,
             "drift": drift,
             "max_abs_deviation": max_dev,
         },
@@ -1026,10 +1123,23 @@ fn execute<const N: usize, D: Dynamics<N>>(
         fmt_vec(&last.qd, dof)
     );
     say!(
-        "energy: E0 = {e0:.4} J, E(end) = {:.4} J (drift {drift:.4} J, max |E - E0| = {max_dev:.4} J)",
-        last.total_energy()
+        "energy: E0 = {e0:.4} J, E(end) = {:.4} J: work of the inputs {:.4} J, lost to friction \
+         {:.4} J, numerical drift {drift:.4} J",
+        last.total_energy(),
+        balance.input_work,
+        balance.friction_loss
     );
+
     match &rest {
+        Some(r) if r.max_speed > 1e-6 => say!(
+            "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; the velocities chatter \
+             around zero up to {:.3} {qdu}, the exact Coulomb law under a fixed step: \
+             --friction stick-slip holds the arm still)",
+            fmt_vec(&r.q, dof),
+            p.rest_tol,
+            r.since,
+            r.max_speed
+        ),
         Some(r) => say!(
             "came to rest at q = {} {qu} (within {:e} from t = {:.2} s)",
             fmt_vec(&r.q, dof),

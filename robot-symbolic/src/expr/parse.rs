@@ -73,8 +73,12 @@ enum Val {
 struct P<'a> {
     toks: Vec<Tok>,
     pos: usize,
+    depth: usize,
     sym: &'a Symbols,
 }
+
+/// Deepest nesting of parentheses and calls accepted.
+const MAX_DEPTH: usize = 200;
 
 fn joint_index(name: &str, prefix: &str, n: usize) -> Option<usize> {
     let rest = name.strip_prefix(prefix)?;
@@ -143,7 +147,10 @@ impl P<'_> {
             };
             let rhs = self.product()?;
             acc = match (acc, rhs) {
-                (Val::E(l), Val::E(r)) => Val::E(&l + &r.scale(&s)),
+                (Val::E(mut l), Val::E(r)) => {
+                    l.add_scaled(&r, &s);
+                    Val::E(l)
+                }
                 (l, r) => {
                     let ((k1, p1), (k2, p2)) = (to_angle(l)?, to_angle(r)?);
                     Val::A(add_angles(&k1, &k2, &s), &p1 + &(&p2 * &s))
@@ -188,13 +195,38 @@ impl P<'_> {
     }
 
     fn unary(&mut self) -> Result<Val, String> {
-        if self.eat('-') {
-            let v = self.unary()?;
-            return self.mul(Val::E(Expr::int(-1)), v);
+        // A run of signs is counted, not recursed into: `- - - x` is one negation.
+        let mut negative = false;
+        loop {
+            if self.eat('-') {
+                negative = !negative;
+            } else if !self.eat('+') {
+                break;
+            }
         }
-        if self.eat('+') {
-            return self.unary();
+        let v = self.power()?;
+        if negative {
+            self.mul(Val::E(Expr::int(-1)), v)
+        } else {
+            Ok(v)
         }
+    }
+
+    /// Parentheses and calls nest through here; the depth limit keeps absurd input from
+    /// overflowing the stack.
+    fn nested(&mut self) -> Result<Val, String> {
+        if self.depth >= MAX_DEPTH {
+            return Err(format!(
+                "expression nested more than {MAX_DEPTH} levels deep"
+            ));
+        }
+        self.depth += 1;
+        let v = self.sum();
+        self.depth -= 1;
+        v
+    }
+
+    fn power(&mut self) -> Result<Val, String> {
         let base = self.atom()?;
         if self.eat('^') {
             let neg = self.eat('-');
@@ -225,7 +257,7 @@ impl P<'_> {
             }
             Some(Tok::Op('(')) => {
                 self.pos += 1;
-                let v = self.sum()?;
+                let v = self.nested()?;
                 if !self.eat(')') {
                     return Err("missing `)`".into());
                 }
@@ -234,7 +266,7 @@ impl P<'_> {
             Some(Tok::Ident(id)) => {
                 self.pos += 1;
                 if self.eat('(') {
-                    let arg = self.sum()?;
+                    let arg = self.nested()?;
                     if !self.eat(')') {
                         return Err("missing `)`".into());
                     }
@@ -305,6 +337,7 @@ impl Expr {
         let mut p = P {
             toks: lex(text)?,
             pos: 0,
+            depth: 0,
             sym: symbols,
         };
         let v = p.sum()?;

@@ -78,6 +78,23 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
                 ),
             );
         }
+        for (idx, (what, expr)) in js
+            .friction
+            .iter()
+            .zip([("viscous", &joint.viscous), ("coulomb", &joint.coulomb)])
+        {
+            if let Some(idx) = *idx
+                && let Some(v) = evaluated[idx]
+                && v < 0.0
+            {
+                diags.error(
+                    sites.exprs[idx].site.span.clone(),
+                    format!(
+                        "joint {number}: negative {what} friction: `{expr}` is {v} at the default parameter values (friction dissipates: it must be >= 0)"
+                    ),
+                );
+            }
+        }
         let Some(inertia_span) = js.inertia_span.clone() else {
             continue;
         };
@@ -132,7 +149,7 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
             let tol = 1e-9 * scale;
             let shown = format!("{:.6}, {:.6}, {:.6}", moments[0], moments[1], moments[2]);
             if moments[0] < -tol {
-                diags.warning(
+                diags.error(
                     inertia_span,
                     format!(
                         "joint {number}: the inertia has a negative principal moment (principal moments {shown})"

@@ -44,7 +44,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 pub use diag::{Diagnostic, ModelErrors, Severity};
-pub use pexpr::{Func, PExpr, PExprError};
+pub use pexpr::{Func, MAX_TREE_DEPTH, PExpr, PExprError, excerpt};
 
 /// Where the link frames sit relative to the joints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -216,6 +216,33 @@ impl Model {
         p.value = value;
         p.value_text = format!("{}", if value == 0.0 { 0.0 } else { value });
         Ok(())
+    }
+
+    /// What is physically impossible at the parameters' current values (after
+    /// [`Model::set_parameter`]): a negative mass or a negative viscous or Coulomb friction
+    /// coefficient, one message per joint and quantity.
+    pub fn value_errors(&self) -> Vec<String> {
+        let lookup = self.parameter_values();
+        let mut out = Vec::new();
+        for (i, j) in self.joints.iter().enumerate() {
+            for (what, e) in [
+                ("mass", &j.mass),
+                ("viscous friction", &j.viscous),
+                ("coulomb friction", &j.coulomb),
+            ] {
+                if let Ok(v) = e.eval(&lookup)
+                    && v < 0.0
+                {
+                    out.push(format!(
+                        "joint {} ({}): negative {what}: `{}` is {v} (it must be >= 0)",
+                        i + 1,
+                        j.name,
+                        excerpt(&e.to_string())
+                    ));
+                }
+            }
+        }
+        out
     }
 
     /// A lookup of the parameters' current values, as [`PExpr::eval`] takes it:

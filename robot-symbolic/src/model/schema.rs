@@ -72,6 +72,8 @@ pub(crate) struct JointSites {
     pub inertia: [[Option<usize>; 3]; 3],
     /// The `inertia` value, if given.
     pub inertia_span: Option<Range<usize>>,
+    /// Indices into [`Sites::exprs`] of `viscous` and `coulomb`, if given and parsed.
+    pub friction: [Option<usize>; 2],
 }
 
 /// Source positions of one parameter.
@@ -242,7 +244,10 @@ impl Walker<'_, '_> {
                         };
                         self.diags.error(
                             site.at(offset),
-                            format!("syntax error in {what}: {message} (in `{s}`)"),
+                            format!(
+                                "syntax error in {what}: {message} (in `{}`)",
+                                super::pexpr::excerpt(s)
+                            ),
                         );
                         return (PExpr::zero(), None);
                     }
@@ -513,9 +518,10 @@ impl Walker<'_, '_> {
         let (d, _) = field(self, "d", true);
         let (theta, _) = field(self, "theta", true);
         let (mass, mass_site) = field(self, "mass", true);
-        let (viscous, _) = field(self, "viscous", false);
-        let (coulomb, _) = field(self, "coulomb", false);
+        let (viscous, viscous_site) = field(self, "viscous", false);
+        let (coulomb, coulomb_site) = field(self, "coulomb", false);
         sites.mass = mass_site;
+        sites.friction = [viscous_site, coulomb_site];
         let com = match t.get("com") {
             Some(v) => self.vec3(v, "com", &of),
             None => zeros3(),

@@ -1,0 +1,208 @@
+//! Issue 11: no input crashes the command line, however long or deep; closed pipes end
+//! quietly; messages show only the start of a huge expression.
+
+mod common;
+
+use common::robot_sim;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A fresh, unique directory under the system's temp dir (removed on drop).
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let p = std::env::temp_dir().join(format!(
+            "robot-sim-cli-hardening-{}-{name}",
+            std::process::id()
+        ));
+        let _ = fs::remove_dir_all(&p);
+        fs::create_dir_all(&p).expect("temp dir");
+        TempDir(p)
+    }
+
+    fn join(&self, f: &str) -> PathBuf {
+        self.0.join(f)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
+/// The lecture's model file with joint 1's `a` replaced by `a`.
+fn model_with_a(dir: &TempDir, name: &str, a: &str) -> PathBuf {
+    let src =
+        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/planar_2r.toml"))
+            .expect("the lecture's model");
+    assert!(src.contains("a = \"a1\""));
+    let path = dir.join(name);
+    fs::write(
+        &path,
+        src.replacen("a = \"a1\"", &format!("a = \"{a}\""), 1),
+    )
+    .expect("write");
+    path
+}
+
+/// Runs and checks: not a crash (an exit code, not a signal), no panic, within `secs`.
+fn no_crash(args: &[&str], secs: u64) -> (i32, String, String) {
+    let start = Instant::now();
+    let (code, out, err) = robot_sim(args);
+    let took = start.elapsed();
+    assert!(code == 0 || code == 1 || code == 2, "exit {code}: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("overflow"),
+        "{err}"
+    );
+    assert!(took < Duration::from_secs(secs), "took {took:?}");
+    (code, out, err)
+}
+
+#[test]
+fn a_torque_text_of_40000_terms_is_a_clear_error() {
+    let dir = TempDir::new("tau-sum");
+    let sum = vec!["0"; 40_000].join("+");
+    let out = dir.join("out");
+    let (code, _, err) = no_crash(
+        &["simulate", "--tau", &sum, "--tau", "0", "--out", s(&out)],
+        30,
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("the limit is"), "{err}");
+    assert!(
+        err.len() < 400,
+        "the message echoes the whole text: {} bytes",
+        err.len()
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn torque_texts_nested_deep_or_with_many_signs_are_clear_errors() {
+    let dir = TempDir::new("tau-deep");
+    let out = dir.join("out");
+    let parens = format!("{}0{}", "(".repeat(60_000), ")".repeat(60_000));
+    let signs = format!("{}1", "-".repeat(120_000));
+    let short_parens = format!("{}0{}", "(".repeat(100), ")".repeat(100));
+    let short_signs = format!("{}1", "-".repeat(100));
+    for (text, phrase) in [
+        (parens.as_str(), "the limit is"),
+        (signs.as_str(), "the limit is"),
+        (short_parens.as_str(), "nested more than"),
+        (short_signs.as_str(), "signs in a row"),
+    ] {
+        let (code, _, err) = no_crash(
+            &["simulate", "--tau", text, "--tau", "0", "--out", s(&out)],
+            30,
+        );
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(phrase), "`{err}` lacks `{phrase}`");
+        assert!(err.len() < 400, "{} bytes", err.len());
+    }
+}
+
+#[test]
+fn torque_texts_within_the_limits_run() {
+    let dir = TempDir::new("tau-fine");
+    let out = dir.join("out");
+    let sum = vec!["0.001*q1"; 450].join("+");
+    let nested = format!("{}0{}", "(".repeat(60), ")".repeat(60));
+    for text in [sum.as_str(), nested.as_str(), "- - -0.1"] {
+        let (code, _, err) = no_crash(
+            &[
+                "simulate",
+                "--tau",
+                text,
+                "--tau",
+                "0",
+                "--duration",
+                "0.1",
+                "--no-plots",
+                "--out",
+                s(&out),
+            ],
+            30,
+        );
+        assert_eq!(code, 0, "{err}");
+    }
+}
+
+#[test]
+fn a_model_expression_of_30000_terms_derives() {
+    let dir = TempDir::new("model-sum");
+    let sum = vec!["a1/30000"; 30_000].join(" + ");
+    let m = model_with_a(&dir, "sum.toml", &sum);
+    let (code, out, err) = no_crash(&["derive", s(&m)], 60);
+    assert_eq!(code, 0, "{err}");
+    // 30000 * a1/30000 is exactly a1: the lecture's equations come out.
+    assert!(
+        out.contains("M11 = m1 a1^2 + m2 a1^2 + m2 a2^2 + 2 m2 a1 a2 C2"),
+        "{out}"
+    );
+    let prod = vec!["a1"; 30_000].join("*");
+    let m = model_with_a(&dir, "prod.toml", &format!("({prod})^0"));
+    let (code, _, err) = no_crash(&["derive", s(&m)], 60);
+    assert!(code == 0 || code == 2, "{err}");
+}
+
+#[test]
+fn deep_model_expressions_are_errors_that_show_only_their_start() {
+    let dir = TempDir::new("model-deep");
+    for (name, text) in [
+        (
+            "parens.toml",
+            format!("{}a1{}", "(".repeat(60_000), ")".repeat(60_000)),
+        ),
+        ("signs.toml", format!("{}a1", "-".repeat(120_000))),
+    ] {
+        let m = model_with_a(&dir, name, &text);
+        let (code, _, err) = no_crash(&["derive", s(&m)], 30);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("nested more than 200 levels"), "{err}");
+        assert!(err.contains("characters)"), "{err}");
+        assert!(
+            err.len() < 600,
+            "the message echoes the expression: {} bytes",
+            err.len()
+        );
+        // One "error:", not "robot-sim: error: ...: error:".
+        assert_eq!(err.matches("error:").count(), 1, "{err}");
+    }
+}
+
+#[test]
+fn a_closed_stdout_pipe_ends_quietly() {
+    for args in [
+        &["derive", "models/planar_2r.toml"][..],
+        &[
+            "derive",
+            "examples/models/puma560.toml",
+            "--format",
+            "program",
+        ][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("robot-sim runs");
+        // Close the read end at once, as `| head -1` does after its line.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("waits");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(!err.contains("Broken pipe"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
