@@ -6,6 +6,7 @@ pub mod eval;
 pub mod models;
 pub mod scenario;
 pub mod simulate;
+pub mod track;
 
 use args::CliError;
 use clap::{Parser, Subcommand};
@@ -30,6 +31,8 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Simulate an arm: trajectory CSV, joint and energy plots, GIF animation, summary.
     Simulate(Box<simulate::SimulateArgs>),
+    /// Move an arm along a trajectory under a controller: tracking CSV, plots, GIF, summary.
+    Track(Box<track::TrackArgs>),
     /// List the built-in (compiled-in) models, or show one's joints and parameters.
     Models(models::ModelsArgs),
 }
@@ -66,6 +69,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Derive(a) => derive::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Track(a) => track::run(a),
         Command::Models(a) => models::run(a),
     }
 }

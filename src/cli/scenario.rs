@@ -16,6 +16,21 @@
 //! Also `friction = "exact" | "stick-slip" | "smooth"`, `friction_scale`, `rtol`, `atol`, `every` and
 //! `rest_tol`, as the flags of the same names. Unknown keys are errors; every error names
 //! the file, line and column.
+//!
+//! `robot-sim track` reads the same files plus its own keys (`simulate` ignores them):
+//!
+//! ```toml
+//! from = ["-pi/2", 0]          # start of the move (the arm starts there at rest)
+//! to = [0, 0]                  # target
+//! via = [[-0.8, 0.6]]          # optional intermediate points
+//! move_time = 2
+//! profile = "quintic"          # cubic, trapezoid
+//! controller = "computed-torque"   # pd-gravity, pd, feedforward
+//! kp = [100, 100]
+//! kd = [20, 20]
+//! tau_max = [50, 20]           # optional torque saturation per joint
+//! controller_set = { m2 = 1.2 }    # the controller's model differs from the plant
+//! ```
 
 use super::args::{CliError, number};
 use serde::Deserialize;
@@ -70,6 +85,26 @@ pub struct Scenario {
     pub every: Option<Located<usize>>,
     /// Speed below which the arm counts as at rest.
     pub rest_tol: Option<Located<f64>>,
+    /// `track`: start of the move.
+    pub from: Option<Located<Vec<f64>>>,
+    /// `track`: target of the move.
+    pub to: Option<Located<Vec<f64>>>,
+    /// `track`: intermediate points.
+    pub via: Vec<Located<Vec<f64>>>,
+    /// `track`: duration of the move, s.
+    pub move_time: Option<Located<f64>>,
+    /// `track`: profile name (checked by the caller).
+    pub profile: Option<Located<String>>,
+    /// `track`: controller name (checked by the caller).
+    pub controller: Option<Located<String>>,
+    /// `track`: proportional gains.
+    pub kp: Option<Located<Vec<f64>>>,
+    /// `track`: derivative gains.
+    pub kd: Option<Located<Vec<f64>>>,
+    /// `track`: torque limits.
+    pub tau_max: Option<Located<Vec<f64>>>,
+    /// `track`: the controller model's parameter overrides, in name order.
+    pub controller_set: Vec<(String, Located<f64>)>,
 }
 
 impl Scenario {
@@ -148,6 +183,16 @@ struct Raw {
     atol: Option<Spanned<Num>>,
     every: Option<Spanned<usize>>,
     rest_tol: Option<Spanned<Num>>,
+    from: Option<Spanned<Vec<Spanned<Num>>>>,
+    to: Option<Spanned<Vec<Spanned<Num>>>>,
+    via: Option<Vec<Spanned<Vec<Spanned<Num>>>>>,
+    move_time: Option<Spanned<Num>>,
+    profile: Option<Spanned<String>>,
+    controller: Option<Spanned<String>>,
+    kp: Option<Spanned<Vec<Spanned<Num>>>>,
+    kd: Option<Spanned<Vec<Spanned<Num>>>>,
+    tau_max: Option<Spanned<Vec<Spanned<Num>>>>,
+    controller_set: Option<BTreeMap<String, Spanned<Num>>>,
 }
 
 /// 1-based line and column (in characters) of a byte offset.
@@ -216,6 +261,18 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, CliError> {
         let value = v.get_ref().number(&here)?;
         set.push((name, Located { value, at: here }));
     }
+    let mut controller_set = Vec::new();
+    for (name, v) in raw.controller_set.unwrap_or_default() {
+        let here = at(v.span(), &format!("controller_set.{name}"));
+        let value = v.get_ref().number(&here)?;
+        controller_set.push((name, Located { value, at: here }));
+    }
+    let mut via = Vec::new();
+    for (k, p) in raw.via.unwrap_or_default().into_iter().enumerate() {
+        if let Some(l) = list(Some(p), &format!("via[{}]", k + 1))? {
+            via.push(l);
+        }
+    }
     Ok(Scenario {
         path: path.to_path_buf(),
         description: raw.description,
@@ -239,6 +296,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, CliError> {
             value: *s.get_ref(),
         }),
         rest_tol: num(raw.rest_tol, "rest_tol")?,
+        from: list(raw.from, "from")?,
+        to: list(raw.to, "to")?,
+        via,
+        move_time: num(raw.move_time, "move_time")?,
+        profile: string(raw.profile, "profile"),
+        controller: string(raw.controller, "controller"),
+        kp: list(raw.kp, "kp")?,
+        kd: list(raw.kd, "kd")?,
+        tau_max: list(raw.tau_max, "tau_max")?,
+        controller_set,
     })
 }
 

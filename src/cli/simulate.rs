@@ -49,11 +49,11 @@ const DEFAULT_REST_TOL: f64 = 5e-3;
 /// creep, like the lecture's step on joint 1 at about 0.01 rad/s, leaves it sooner).
 const REST_SPAN: f64 = 1.0;
 /// Default smooth-friction velocity scale, rad/s or m/s.
-const DEFAULT_FRICTION_SCALE: f64 = 1e-2;
+pub(super) const DEFAULT_FRICTION_SCALE: f64 = 1e-2;
 /// The GIF's frame stride is raised so that it has at most this many frames (a few MB).
-const MAX_FRAMES: usize = 600;
+pub(super) const MAX_FRAMES: usize = 600;
 /// Longest end-effector trace (in samples) the animation draws at full resolution.
-const MAX_TRACE: usize = 12_000;
+pub(super) const MAX_TRACE: usize = 12_000;
 /// Runs shorter than this show no progress bar.
 const PROGRESS_DELAY: Duration = Duration::from_secs(1);
 
@@ -88,8 +88,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<String>,
     /// Torque of one joint, one flag per joint in joint order: an expression of t, q1..,
-    /// qd1.. (sin, cos, exp, abs, min, ...), e.g. `--tau 0 --tau "0.5*sin(t)"`
-    /// [default: 0].
+    /// qd1.. and the model's gravity torques g1.. (sin, cos, exp, abs, min, ...), e.g.
+    /// `--tau 0 --tau "0.5*sin(t)"`, or `--tau g1 --tau g2` to hold the arm up [default: 0].
     #[arg(long, value_name = "EXPR", allow_hyphen_values = true)]
     pub tau: Vec<String>,
     /// Initial joint positions, comma-separated, rad or m (e.g. `--q0 -0.5,1.2`)
@@ -112,7 +112,6 @@ pub struct SimulateArgs {
     /// stick-slip (the same while sliding; a joint at rest sticks while the torque on it is
     /// within c: no chattering, no creep; any integrator; rk45's default) or smooth
     /// (b qd + c tanh(qd / scale)).
-
     #[arg(long, value_name = "LAW")]
     pub friction: Option<String>,
     /// Velocity scale of smooth friction [default: 0.01].
@@ -174,7 +173,11 @@ struct Plan {
 }
 
 /// A flag's value if given, else the scenario's, with the place to name in errors.
-fn pick<T: Clone>(flag: Option<T>, name: &str, scen: &Option<Located<T>>) -> Option<(T, String)> {
+pub(super) fn pick<T: Clone>(
+    flag: Option<T>,
+    name: &str,
+    scen: &Option<Located<T>>,
+) -> Option<(T, String)> {
     match (flag, scen) {
         (Some(v), _) => Some((v, name.to_owned())),
         (None, Some(l)) => Some((l.value.clone(), l.at.clone())),
@@ -183,7 +186,7 @@ fn pick<T: Clone>(flag: Option<T>, name: &str, scen: &Option<Located<T>>) -> Opt
 }
 
 /// A number from a flag (parsed here) or the scenario (parsed there), else the default.
-fn num(
+pub(super) fn num(
     flag: &Option<String>,
     name: &str,
     scen: &Option<Located<f64>>,
@@ -197,7 +200,7 @@ fn num(
     }
 }
 
-fn positive(v: (f64, String)) -> Result<f64, CliError> {
+pub(super) fn positive(v: (f64, String)) -> Result<f64, CliError> {
     if v.0 > 0.0 {
         Ok(v.0)
     } else {
@@ -209,7 +212,7 @@ fn positive(v: (f64, String)) -> Result<f64, CliError> {
 }
 
 /// Joint values from a flag (`a,b,c`) or the scenario (an array), exactly `n` of them.
-fn joint_values(
+pub(super) fn joint_values(
     flag: &Option<String>,
     name: &str,
     scen: &Option<Located<Vec<f64>>>,
@@ -229,11 +232,11 @@ fn joint_values(
 
 /// Finds the model: a built-in name, else a file (relative to the scenario's directory
 /// when the scenario names it).
-fn resolve_model(
-    a: &SimulateArgs,
+pub(super) fn resolve_model(
+    model: &Option<String>,
     scen: &Scenario,
 ) -> Result<(Model, String, Option<&'static Builtin>), CliError> {
-    let (spec, at, base) = match (&a.model, &scen.model) {
+    let (spec, at, base) = match (model, &scen.model) {
         (Some(m), _) => (m.clone(), "MODEL".to_owned(), None),
         (None, Some(l)) => (l.value.clone(), l.at.clone(), Some(scen.dir())),
         (None, None) => (Planar2R::NAME.to_owned(), "MODEL".to_owned(), None),
@@ -268,7 +271,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         Some(p) => scenario::load(p)?,
         None => Scenario::default(),
     };
-    let (mut model, model_file, compiled) = resolve_model(a, &scen)?;
+    let (mut model, model_file, compiled) = resolve_model(&a.model, &scen)?;
     let compiled = compiled.filter(|_| !a.derive_at_runtime);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {
@@ -424,12 +427,18 @@ enum Torque<const N: usize> {
     Expr(Box<ExprTorque<N>>),
 }
 
-impl<const N: usize> TorqueInput<N> for Torque<N> {
+/// The torque input with the arm at hand, for the gravity terms `g1..gN` of expressions.
+struct WithArm<'a, const N: usize, D> {
+    torque: &'a Torque<N>,
+    arm: &'a D,
+}
+
+impl<const N: usize, D: Dynamics<N>> TorqueInput<N> for WithArm<'_, N, D> {
     #[inline]
     fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        match self {
+        match self.torque {
             Torque::Constant(c) => *c,
-            Torque::Expr(e) => e.torque(t, q, qd),
+            Torque::Expr(e) => e.with_arm(self.arm).torque(t, q, qd),
         }
     }
 
@@ -440,9 +449,9 @@ impl<const N: usize> TorqueInput<N> for Torque<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, robot_sim::input::InputError> {
-        match self {
+        match self.torque {
             Torque::Constant(c) => Ok(*c),
-            Torque::Expr(e) => e.try_torque(t, q, qd),
+            Torque::Expr(e) => e.with_arm(self.arm).try_torque(t, q, qd),
         }
     }
 }
@@ -478,7 +487,10 @@ fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
 }
 
 /// Parameter values in a generated params struct's field order.
-fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; P], CliError> {
+pub(super) fn param_array<const P: usize>(
+    names: [&str; P],
+    model: &Model,
+) -> Result<[f64; P], CliError> {
     let mut out = [0.0; P];
     for (o, name) in out.iter_mut().zip(names) {
         *o = model
@@ -490,8 +502,8 @@ fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; 
 }
 
 /// How the dynamics are evaluated, as printed and in summary.json.
-const COMPILED: &str = "compiled in";
-const RUNTIME: &str = "derived at run time";
+pub(super) const COMPILED: &str = "compiled in";
+pub(super) const RUNTIME: &str = "derived at run time";
 
 /// The first lines of output, before any (possibly long) derivation.
 fn announce(p: &Plan, path: &str) {
@@ -502,7 +514,7 @@ fn announce(p: &Plan, path: &str) {
 }
 
 /// A spinner while the equations are derived (large arms take seconds), on a terminal.
-fn deriving_spinner() -> Option<ProgressBar> {
+pub(super) fn deriving_spinner() -> Option<ProgressBar> {
     std::io::stdout().is_terminal().then(|| {
         let s = ProgressBar::new_spinner();
         if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
@@ -565,7 +577,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
 
 /// Progress on a terminal, shown only once a run has taken [`PROGRESS_DELAY`]: a bar while
 /// simulating, then a spinner naming the file being written.
-struct Progress {
+pub(super) struct Progress {
     bar: Option<ProgressBar>,
     spinner: RefCell<Option<ProgressBar>>,
     start: Instant,
@@ -576,7 +588,7 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(duration: f64) -> Self {
+    pub(super) fn new(duration: f64) -> Self {
         let bar = std::io::stdout().is_terminal().then(|| {
             let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
             if let Ok(style) = ProgressStyle::with_template(
@@ -618,14 +630,14 @@ impl Progress {
     }
 
     /// The simulation is done: removes its bar.
-    fn done(&self) {
+    pub(super) fn done(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
     }
 
     /// Shows (once the whole command has taken long enough) which file is being written.
-    fn writing(&self, what: &str) {
+    pub(super) fn writing(&self, what: &str) {
         if !self.reveal() {
             return;
         }
@@ -641,7 +653,7 @@ impl Progress {
         s.set_message(format!("writing {what}"));
     }
 
-    fn clear(&self) {
+    pub(super) fn clear(&self) {
         self.done();
         if let Some(s) = self.spinner.borrow_mut().take() {
             s.finish_and_clear();
@@ -651,9 +663,9 @@ impl Progress {
 
 /// The torque input, reporting the simulated time it is asked at (every right-hand side
 /// evaluation asks it) to the progress bar: `simulate` itself has no progress hook.
-struct Reporting<'a, I> {
-    inner: &'a I,
-    progress: &'a Progress,
+pub(super) struct Reporting<'a, I> {
+    pub(super) inner: &'a I,
+    pub(super) progress: &'a Progress,
 }
 
 impl<const N: usize, I: TorqueInput<N>> TorqueInput<N> for Reporting<'_, I> {
@@ -739,7 +751,7 @@ fn energy_balance<const N: usize, D: Dynamics<N>>(
 }
 
 /// `[a, b]` with 3 decimals.
-fn fmt_vec<const N: usize>(v: &SVector<f64, N>, dof: usize) -> String {
+pub(super) fn fmt_vec<const N: usize>(v: &SVector<f64, N>, dof: usize) -> String {
     let items: Vec<String> = v
         .iter()
         .take(dof)
@@ -749,7 +761,7 @@ fn fmt_vec<const N: usize>(v: &SVector<f64, N>, dof: usize) -> String {
 }
 
 /// "rad", "m", or "rad|m" for the joint positions of the model.
-fn units(model: &Model) -> (&'static str, &'static str) {
+pub(super) fn units(model: &Model) -> (&'static str, &'static str) {
     let rev = model.joints.iter().any(|j| j.kind == JointKind::Revolute);
     let pri = model.joints.iter().any(|j| j.kind == JointKind::Prismatic);
     match (rev, pri) {
@@ -759,13 +771,13 @@ fn units(model: &Model) -> (&'static str, &'static str) {
     }
 }
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+pub(super) fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::input(format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// The points to draw at every `stride`-th sample: the base origin, then every link
 /// frame's origin.
-fn arm_points<const N: usize, D: Dynamics<N>>(
+pub(super) fn arm_points<const N: usize, D: Dynamics<N>>(
     arm: &D,
     traj: &Trajectory<N>,
     stride: usize,
@@ -785,7 +797,7 @@ fn arm_points<const N: usize, D: Dynamics<N>>(
 /// The arm's reach in the drawing plane: the sum over links of each link's longest
 /// drawn length over the run. For revolute joints that is the sum of the link lengths
 /// (the lecture's a1 + a2); a prismatic joint counts with its largest extension.
-fn reach(frames: &[Vec<[f64; 2]>]) -> f64 {
+pub(super) fn reach(frames: &[Vec<[f64; 2]>]) -> f64 {
     let links = frames.first().map_or(0, |f| f.len().saturating_sub(1));
     let r: f64 = (0..links)
         .map(|i| {
@@ -890,7 +902,10 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let progress = Progress::new(p.duration);
     let started = Instant::now();
     let input = Reporting {
-        inner: &prep.input,
+        inner: &WithArm {
+            torque: &prep.input,
+            arm,
+        },
         progress: &progress,
     };
     let result = simulate(arm, &input, &prep.config);
@@ -939,7 +954,6 @@ fn execute<const N: usize, D: Dynamics<N>>(
             );
         }
     }
-
 
     // Outputs.
     let out = &p.out;
@@ -1129,7 +1143,6 @@ fn execute<const N: usize, D: Dynamics<N>>(
         balance.input_work,
         balance.friction_loss
     );
-
     match &rest {
         Some(r) if r.max_speed > 1e-6 => say!(
             "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; the velocities chatter \
