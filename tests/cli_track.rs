@@ -73,6 +73,7 @@ fn defaults_move_the_lecture_arm_from_hanging_to_horizontal() {
         "torque.png",
         "arm.gif",
         "arm.png",
+        "arm.html",
         "summary.json",
     ] {
         assert!(dir.join(f).is_file(), "{f} missing: {out}");

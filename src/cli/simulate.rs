@@ -843,37 +843,37 @@ fn dh_table(model: &Model) -> Option<(html::Dh, Vec<html::DhRow>)> {
 }
 
 /// What [`write_page`] wrote.
-struct Page {
-    frames: usize,
-    every: usize,
-    bytes: u64,
+pub(super) struct Page {
+    pub(super) frames: usize,
+    pub(super) every: usize,
+    pub(super) bytes: u64,
 }
 
 /// Writes `arm.html`: the run in 3-D, joint axes from the model's DH table.
-fn write_page<const N: usize, D: Dynamics<N>>(
+/// `desired` (track) gives the desired end-effector position at a time.
+pub(super) fn write_page<const N: usize, D: Dynamics<N>>(
     arm: &D,
     traj: &Trajectory<N>,
-    p: &Plan,
-    title: &str,
-    sub: &str,
+    model: &Model,
+    out: &Path,
+    (title, sub): (&str, &str),
+    desired: Option<&dyn Fn(f64) -> [f64; 3]>,
 ) -> Result<Page, CliError> {
-    let dh = dh_table(&p.model);
+    let dh = dh_table(model);
     let frames = html::Frames::of_run(arm, traj, dh.as_ref().map(|(c, r)| (*c, r.as_slice())));
     let conv = dh.as_ref().map_or(html::Dh::Standard, |d| d.0);
-    let joints: Vec<html::JointInfo> = p
-        .model
+    let joints: Vec<html::JointInfo> = model
         .joints
         .iter()
-        .zip(html::axis_points(conv, p.model.joints.len()))
+        .zip(html::axis_points(conv, model.joints.len()))
         .map(|(j, axis_at)| html::JointInfo {
             name: j.name.clone(),
             prismatic: j.kind == JointKind::Prismatic,
             axis_at,
         })
         .collect();
-    let values = p.model.parameter_values();
-    let gravity = p
-        .model
+    let values = model.parameter_values();
+    let gravity = model
         .gravity
         .clone()
         .map(|g| g.eval(&values).unwrap_or(0.0));
@@ -882,8 +882,11 @@ fn write_page<const N: usize, D: Dynamics<N>>(
     scene.subtitle = &subtitle;
     scene.plane = animate::planar_plane(&frames.points);
     scene.gravity = gravity;
-    let path = p.out.join("arm.html");
-    let stats = html::write_html(&path, &scene).map_err(|e| CliError::input(e.to_string()))?;
+    let desired: Option<Vec<[f64; 3]>> =
+        desired.map(|f| frames.times.iter().map(|t| f(*t)).collect());
+    scene.desired = desired.as_deref();
+    let path = out.join("arm.html");
+    let stats = html::write_html(&path, &scene).map_err(|e| io_error(&path, e))?;
     Ok(Page {
         frames: stats.frames,
         every: frames.stride,
@@ -1044,7 +1047,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         ));
 
         progress.writing("arm.html");
-        let page = write_page(arm, &traj, p, &title, &sub)?;
+        let page = write_page(arm, &traj, &p.model, out, (&title, &sub), None)?;
         html_info = json!({
             "frames": page.frames, "every": page.every, "bytes": page.bytes,
         });

@@ -14,7 +14,7 @@ use super::scenario::{self, Located, Scenario};
 use super::simulate::{
     COMPILED, DEFAULT_FRICTION_SCALE, MAX_FRAMES, MAX_TRACE, Progress, RUNTIME, Reporting,
     arm_points, deriving_spinner, fmt_vec, io_error, joint_values, num, param_array, pick,
-    positive, reach, resolve_model, units,
+    positive, reach, resolve_model, units, write_page,
 };
 use clap::Args;
 use robot_sim::animate::{self, Animation, View};
@@ -68,7 +68,7 @@ arm (the plant) only --set.
 
 Outputs in --out: trajectory.csv (simulate's columns, then q_des1.., qd_des1.., e1..),
 tracking.png, error.png, torque.png, arm.gif (green: the desired end-effector path) and
-its last frame arm.png,
+its last frame arm.png, arm.html (the run in 3-D, with the desired path),
 summary.json (\"tracking\": rms_error, max_error, final_error, max_torque per joint).
 Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing written).";
 
@@ -695,6 +695,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
         .map_err(|e| io_error(&csv, e))?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
+    let mut html_info = Value::Null;
     if p.plots {
         let times = traj.times();
         let labels = labels(&p.model);
@@ -783,6 +784,19 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
             g.bytes as f64 / 1e6
         ));
         written.push("arm.png".to_owned());
+
+        progress.writing("arm.html");
+        let desired_at = |t: f64| {
+            let e = arm.end_effector_position(&reference.at(t).q);
+            [e.x, e.y, e.z]
+        };
+        let page = write_page(arm, &traj, &p.model, out, (&title, &sub), Some(&desired_at))?;
+        html_info = json!({ "frames": page.frames, "every": page.every, "bytes": page.bytes });
+        written.push(format!(
+            "arm.html ({} frames, {:.2} MB)",
+            page.frames,
+            page.bytes as f64 / 1e6
+        ));
         progress.clear();
     }
     let params = |m: &Model| -> serde_json::Map<String, Value> {
@@ -837,6 +851,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
             "max_torque": stats.max_torque,
         },
         "gif": gif_info,
+        "html": html_info,
         "outputs": written.iter().map(|w| w.split(' ').next().unwrap_or(w)).chain(["summary.json"]).collect::<Vec<_>>(),
     });
     let spath = out.join("summary.json");
