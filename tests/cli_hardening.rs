@@ -206,3 +206,89 @@ fn a_closed_stdout_pipe_ends_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+/// The files of a folder, sorted (hidden ones included).
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .expect("a folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn an_output_folder_holds_one_whole_run() {
+    let dir = TempDir::new("staging");
+    let out = dir.join("d");
+    // An output name taken by a directory no longer fails half-way.
+    fs::create_dir_all(out.join("arm.gif")).expect("mkdir");
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.join("arm.gif").is_file());
+    let all = listing(&out);
+    assert_eq!(
+        all,
+        [
+            "arm.gif",
+            "arm.html",
+            "energy.png",
+            "joints.png",
+            "summary.json",
+            "trajectory.csv"
+        ],
+    );
+    // A second run without plots: the first run's plots do not stay beside its CSV.
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots", "--set", "g=0"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
+    let summary = fs::read_to_string(out.join("summary.json")).expect("summary");
+    assert!(summary.contains("\"g\": 0"), "{summary}");
+    // No staging folder is left beside it.
+    assert_eq!(listing(&dir.0), ["d"]);
+}
+
+#[test]
+fn a_folder_with_other_files_keeps_them_and_a_failed_run_leaves_it_as_it_was() {
+    let dir = TempDir::new("staging-other");
+    let out = dir.join("d");
+    fs::create_dir_all(&out).expect("mkdir");
+    fs::write(out.join("notes.txt"), "mine").expect("write");
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.join("arm.gif").is_file() && out.join("notes.txt").is_file());
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        listing(&out),
+        ["notes.txt", "summary.json", "trajectory.csv"]
+    );
+    let before = fs::read(out.join("trajectory.csv")).expect("csv");
+    // A run that fails (blows up) leaves the previous one whole.
+    let (code, _, err) = robot_sim(&[
+        "simulate",
+        "--out",
+        s(&out),
+        "--integrator",
+        "euler",
+        "--dt",
+        "0.2",
+        "--set",
+        "c1=0",
+        "--set",
+        "c2=0",
+        "--set",
+        "b1=0",
+        "--set",
+        "b2=0",
+        "--duration",
+        "200",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(
+        listing(&out),
+        ["notes.txt", "summary.json", "trajectory.csv"]
+    );
+    assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
+    assert_eq!(listing(&dir.0), ["d"]);
+}

@@ -261,7 +261,10 @@ pub enum ConfigError {
         dt: f64,
     },
     /// The run would need too much memory.
-    #[error("duration / dt = {ratio} samples is more than the limit of {limit}; use a larger dt")]
+    #[error(
+        "duration / dt = {ratio:.3e} samples is more than the limit of {limit}; use a larger dt \
+         or a shorter duration"
+    )]
     TooManySamples {
         /// duration / dt.
         ratio: f64,

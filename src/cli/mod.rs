@@ -6,6 +6,7 @@ pub mod eval;
 pub mod models;
 pub mod scenario;
 pub mod simulate;
+pub mod staging;
 pub mod track;
 
 use args::CliError;
@@ -37,8 +38,38 @@ pub enum Command {
     Models(models::ModelsArgs),
 }
 
-/// Loads a model file, printing its warnings to stderr.
+/// Why `path` cannot be a model file before reading it (a directory, an empty file), or
+/// `None` if it is worth reading.
+pub fn not_a_model_file(path: &Path) -> Option<String> {
+    let shown = path.display();
+    if path.is_dir() {
+        return Some(format!("`{shown}` is a directory, not a model file"));
+    }
+    match std::fs::read(path) {
+        Ok(bytes) if bytes.iter().all(u8::is_ascii_whitespace) => {
+            Some(format!("`{shown}` is empty, not a model file"))
+        }
+        _ => None,
+    }
+}
+
+/// Loads a model file, or a built-in model by name when no file of that name exists
+/// (a file wins, with a note); prints the warnings to stderr.
 pub fn load_model(path: &Path) -> Result<Model, CliError> {
+    let builtin = path.to_str().and_then(models::Builtin::by_name);
+    match (builtin, path.exists()) {
+        (Some(b), false) => return b.model(),
+        (Some(b), true) => eprintln!(
+            "note: `{}` is a file here: using it, not the built-in model {} ({})",
+            path.display(),
+            b.name,
+            b.file
+        ),
+        _ => {}
+    }
+    if let Some(why) = path.exists().then(|| not_a_model_file(path)).flatten() {
+        return Err(CliError::input(why));
+    }
     match Model::load(path) {
         Ok(loaded) => {
             for w in &loaded.warnings {

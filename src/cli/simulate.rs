@@ -241,19 +241,29 @@ pub(super) fn resolve_model(
         (None, Some(l)) => (l.value.clone(), l.at.clone(), Some(scen.dir())),
         (None, None) => (Planar2R::NAME.to_owned(), "MODEL".to_owned(), None),
     };
-    if let Some(b) = Builtin::by_name(&spec) {
-        return Ok((b.model()?, b.file.to_owned(), Some(b)));
-    }
     let path = match base {
         Some(dir) if Path::new(&spec).is_relative() => dir.join(&spec),
         _ => PathBuf::from(&spec),
     };
     let shown = path.display().to_string();
-    if !path.is_file() {
+    // A built-in name, unless a file of that name exists (then the file, with a note).
+    if let Some(b) = Builtin::by_name(&spec) {
+        if !path.exists() {
+            return Ok((b.model()?, b.file.to_owned(), Some(b)));
+        }
+        eprintln!(
+            "note: `{shown}` is a file here: using it, not the built-in model {} ({})",
+            b.name, b.file
+        );
+    }
+    if !path.exists() {
         return Err(CliError::input(format!(
             "{at}: model `{spec}` is neither a built-in model ({}) nor a file (`{shown}` not found)",
             Builtin::names()
         )));
+    }
+    if let Some(why) = super::not_a_model_file(&path) {
+        return Err(CliError::input(format!("{at}: {why}")));
     }
     let text = std::fs::read_to_string(&path)
         .map_err(|e| CliError::input(format!("{at}: cannot read model file `{shown}`: {e}")))?;
@@ -771,8 +781,9 @@ pub(super) fn units(model: &Model) -> (&'static str, &'static str) {
     }
 }
 
+/// An output that could not be written: the run failed (exit code 1), not the input.
 pub(super) fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::input(format!("cannot write `{}`: {e}", path.display()))
+    CliError::run_failed(format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// The points to draw at every `stride`-th sample: the base origin, then every link
@@ -946,7 +957,8 @@ fn execute<const N: usize, D: Dynamics<N>>(
     // What the energy change does not account for: the integrator's error.
     let drift = change - (balance.input_work - balance.friction_loss);
     let rest = rest(&traj, p.rest_tol).filter(|r| r.max_speed <= REST_SPEED);
-    if p.integrator == IntegratorKind::LectureEuler {
+    // The lecture's own arm runs as the lecture ran it; any other arm gets told.
+    if p.integrator == IntegratorKind::LectureEuler && p.model.name != Planar2R::NAME {
         let scale = balance.input_work.abs() + balance.friction_loss.abs() + max_dev;
         if scale > 0.0 && drift.abs() > DRIFT_WARNING * scale {
             eprintln!(
@@ -959,11 +971,14 @@ fn execute<const N: usize, D: Dynamics<N>>(
     }
 
     // Outputs.
-    let out = &p.out;
-    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    // Everything is written into a staging folder and swapped into `--out` at the end: a
+    // failure leaves `--out` as it was.
+    let stage = super::staging::Staging::new(&p.out)?;
+    let out = stage.path();
     let mut written = Vec::new();
     let csv = out.join("trajectory.csv");
-    traj.write_csv(&csv).map_err(|e| io_error(&csv, e))?;
+    traj.write_csv(&csv)
+        .map_err(|e| stage.failed("trajectory.csv", e))?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
     let mut html_info = Value::Null;
@@ -1003,7 +1018,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             &times,
             &joints,
         )
-        .map_err(|e| CliError::input(e.to_string()))?;
+        .map_err(|e| stage.failed("joints.png", e))?;
         written.push("joints.png".to_owned());
 
         progress.writing("energy.png");
@@ -1015,7 +1030,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             &traj.kinetic_energy_series(),
             &traj.potential_energy_series(),
         )
-        .map_err(|e| CliError::input(e.to_string()))?;
+        .map_err(|e| stage.failed("energy.png", e))?;
         written.push("energy.png".to_owned());
 
         progress.writing("arm.gif");
@@ -1035,7 +1050,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         anim.every = every;
         anim.axis_labels = view.axis_labels();
         let path = out.join("arm.gif");
-        let g = animate::write_gif(&path, &anim).map_err(|e| CliError::input(e.to_string()))?;
+        let g = animate::write_gif(&path, &anim).map_err(|e| stage.failed("arm.gif", e))?;
         gif_info = json!({
             "frames": g.frames, "every": every * stride, "width": g.width, "height": g.height,
             "bytes": g.bytes, "reach": anim.reach, "view": view.name(),
@@ -1116,13 +1131,14 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let path = out.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
-    let fail = |e| io_error(&path, e);
+    let fail = |e| stage.failed("summary.json", e);
     robot_sim::atomic::write_atomically(
         &path,
         |w| std::io::Write::write_all(w, text.as_bytes()).map_err(fail),
         fail,
     )?;
     written.push("summary.json".to_owned());
+    stage.commit()?;
 
     say!(
         "run: {}, dt = {} s, {} s: {} steps, {} samples in {:.1} ms",
@@ -1167,7 +1183,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             last.qd.amax()
         ),
     }
-    let dir = out.display().to_string();
+    let dir = p.out.display().to_string();
     say!("wrote to {dir}/: {}", written.join(", "));
     Ok(())
 }

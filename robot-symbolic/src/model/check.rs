@@ -64,9 +64,23 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
         })
         .collect();
 
+    // Whether each link carries mass or inertia at the defaults (None: unknown).
+    let mut carries: Vec<Option<bool>> = Vec::with_capacity(model.joints.len());
     for (i, (joint, js)) in model.joints.iter().zip(&sites.joints).enumerate() {
         let number = i + 1;
         let mass = js.mass.and_then(|m| evaluated[m]);
+        let no_inertia = js.inertia_span.is_none()
+            || js
+                .inertia
+                .iter()
+                .flatten()
+                .all(|k| k.and_then(|k| evaluated[k]) == Some(0.0));
+        carries.push(match mass {
+            Some(m) if m > 0.0 => Some(true),
+            Some(_) if no_inertia => Some(false),
+            Some(_) => Some(true),
+            None => None,
+        });
         if let (Some(m), Some(idx)) = (mass, js.mass)
             && m < 0.0
         {
@@ -164,6 +178,31 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
                 );
             }
         }
+    }
+
+    // Links from some joint to the tip that carry nothing: that joint moves no mass, so
+    // M(q) is singular at every q and forward dynamics is undefined.
+    let mut empty_tail = None;
+    for i in (0..carries.len()).rev() {
+        if carries[i] != Some(false) {
+            break;
+        }
+        empty_tail = Some(i);
+    }
+    if let Some(i) = empty_tail {
+        let n = carries.len();
+        let which = if i + 1 == n {
+            format!("link {n} (the last) carries")
+        } else {
+            format!("links {}..{n} carry", i + 1)
+        };
+        diags.warning(
+            sites.joints[i].table.clone(),
+            format!(
+                "{which} no mass and no inertia at the default parameter values: joint {} moves nothing, so M(q) is singular for every q (the equations derive, but forward dynamics and simulate fail)",
+                i + 1
+            ),
+        );
     }
 
     let used: Vec<String> = sites.exprs.iter().flat_map(|l| l.expr.params()).collect();
