@@ -11,7 +11,7 @@
 use super::args::CliError;
 use std::path::{Path, PathBuf};
 
-/// Every file a `simulate` run may write.
+/// Every file a `simulate` or `track` run may write.
 pub const OUTPUTS: &[&str] = &[
     "trajectory.csv",
     "joints.png",
@@ -19,6 +19,11 @@ pub const OUTPUTS: &[&str] = &[
     "arm.gif",
     "arm.html",
     "summary.json",
+    // track
+    "tracking.png",
+    "error.png",
+    "torque.png",
+    "arm.png",
 ];
 
 /// A staging folder for the outputs of one run; removed on drop unless committed.

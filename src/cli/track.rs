@@ -13,8 +13,8 @@ use super::models::Builtin;
 use super::scenario::{self, Located, Scenario};
 use super::simulate::{
     COMPILED, DEFAULT_FRICTION_SCALE, MAX_FRAMES, MAX_TRACE, Progress, RUNTIME, Reporting,
-    arm_points, deriving_spinner, fmt_vec, io_error, joint_values, num, param_array, pick,
-    positive, reach, resolve_model, units, write_page,
+    arm_points, deriving_spinner, fmt_vec, joint_values, num, param_array, pick, positive, reach,
+    resolve_model, units, write_page,
 };
 use clap::Args;
 use robot_sim::animate::{self, Animation, View};
@@ -665,34 +665,31 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
     };
     let (qu, _) = units(&p.model);
 
-    // Columns: q_des, qd_des, e.
+    // Columns: q_des1..N, qd_des1..N, e1..N.
     let mut names = Vec::new();
     let mut columns: Vec<Vec<f64>> = Vec::new();
-    for (prefix, f) in [
-        (
-            "q_des",
-            (|d: &Desired<N>, _: &robot_sim::Sample<N>, i: usize| d.q[i])
-                as fn(&Desired<N>, &robot_sim::Sample<N>, usize) -> f64,
-        ),
-        ("qd_des", |d, _, i| d.qd[i]),
-        ("e", |d, s, i| d.q[i] - s.q[i]),
-    ] {
+    for prefix in ["q_des", "qd_des", "e"] {
         for i in 0..dof {
             names.push(format!("{prefix}{}", i + 1));
             columns.push(
                 des.iter()
                     .zip(traj.samples())
-                    .map(|(d, s)| f(d, s, i))
+                    .map(|(d, s)| match prefix {
+                        "q_des" => d.q[i],
+                        "qd_des" => d.qd[i],
+                        _ => d.q[i] - s.q[i],
+                    })
                     .collect(),
             );
         }
     }
-    let out = &p.out;
-    std::fs::create_dir_all(out).map_err(|e| io_error(out, e))?;
+    // Outputs go to a staging folder, swapped in whole at the end (simulate's staging).
+    let stage = super::staging::Staging::new(&p.out)?;
+    let out = stage.path();
     let mut written = Vec::new();
     let csv = out.join("trajectory.csv");
     traj.write_csv_with_columns(&csv, &names, &columns)
-        .map_err(|e| io_error(&csv, e))?;
+        .map_err(|e| stage.failed("trajectory.csv", e))?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
     let mut html_info = Value::Null;
@@ -700,7 +697,6 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
         let times = traj.times();
         let labels = labels(&p.model);
         let sub = format!("{}, {}, dt = {} s", p.law, p.profile.name(), p.dt);
-        let plot_err = |e: robot_sim::plot::PlotError| CliError::input(e.to_string());
         progress.writing("tracking.png");
         let actual: Vec<Vec<f64>> = (0..dof).map(|i| traj.joint_series(i)).collect();
         plots::tracking_plot(
@@ -712,7 +708,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
             &actual,
             qu,
         )
-        .map_err(plot_err)?;
+        .map_err(|e| stage.failed("tracking.png", e))?;
         written.push("tracking.png".to_owned());
         progress.writing("error.png");
         // Tiny errors (computed torque with the exact model) in a readable unit.
@@ -730,7 +726,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
             &elabels,
             &scaled,
         )
-        .map_err(plot_err)?;
+        .map_err(|e| stage.failed("error.png", e))?;
         written.push("error.png".to_owned());
         progress.writing("torque.png");
         let torques: Vec<Vec<f64>> = (0..dof).map(|i| traj.torque_series(i)).collect();
@@ -743,7 +739,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
             &tlabels,
             &torques,
         )
-        .map_err(plot_err)?;
+        .map_err(|e| stage.failed("torque.png", e))?;
         written.push("torque.png".to_owned());
 
         progress.writing("arm.gif");
@@ -770,10 +766,10 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
         anim.axis_labels = view.axis_labels();
         anim.desired = Some(&desired_ee);
         let gif = out.join("arm.gif");
-        let g = animate::write_gif(&gif, &anim).map_err(plot_err)?;
+        let g = animate::write_gif(&gif, &anim).map_err(|e| stage.failed("arm.gif", e))?;
         // The last frame as a still: the whole desired path and actual trace.
         animate::write_frame_png(&out.join("arm.png"), &anim, frames.len() - 1)
-            .map_err(plot_err)?;
+            .map_err(|e| stage.failed("arm.png", e))?;
         gif_info = json!({
             "frames": g.frames, "every": every * stride, "width": g.width, "height": g.height,
             "bytes": g.bytes, "view": view.name(),
@@ -857,13 +853,14 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
     let spath = out.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
-    let fail = |e| io_error(&spath, e);
+    let fail = |e| stage.failed("summary.json", e);
     robot_sim::atomic::write_atomically(
         &spath,
         |w| std::io::Write::write_all(w, text.as_bytes()).map_err(fail),
         fail,
     )?;
     written.push("summary.json".to_owned());
+    stage.commit()?;
 
     say!(
         "run: {}, dt = {} s, {} s: {} samples in {:.1} ms",
@@ -891,6 +888,6 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
         e(&stats.final_error)
     );
     say!("max |torque|: {}", fmt_vec(&v(&stats.max_torque), dof));
-    say!("wrote to {}/: {}", out.display(), written.join(", "));
+    say!("wrote to {}/: {}", p.out.display(), written.join(", "));
     Ok(())
 }
