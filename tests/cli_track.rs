@@ -216,6 +216,16 @@ fn trapezoid_via_points_saturation_and_a_run_time_model() {
     assert!(max(&floats(&s["tracking"]["max_error"])) < 1e-5);
     assert!(dir.join("arm.gif").is_file());
 
+    // rk45 runs with stick-slip friction by default (as simulate).
+    let dir = TempDir::new("rk45");
+    track_ok(
+        &dir,
+        &["--integrator", "rk45", "--controller", "pd", "--no-plots"],
+    );
+    let s = summary(&dir);
+    assert_eq!(s["friction"], "stick-slip");
+    assert!(floats(&s["tracking"]["final_error"])[0] > 0.1);
+
     // A model file (3 joints, derived at run time) with defaults.
     let dir = TempDir::new("3r-file");
     track_ok(

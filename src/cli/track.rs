@@ -135,8 +135,9 @@ pub struct TrackArgs {
     /// Simulated time, s [default: the move time + 1].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<String>,
-    /// Friction law of the arm: exact (default: b qd + c sign(qd)), stick-slip (a joint at
-    /// rest sticks while the torque on it is within c) or smooth (c tanh(qd / scale)).
+    /// Friction law of the arm: exact (b qd + c sign(qd); the default, but stick-slip with
+    /// rk45), stick-slip (a joint at rest sticks while the torque on it is within c) or
+    /// smooth (c tanh(qd / scale)).
     #[arg(long, value_name = "LAW")]
     pub friction: Option<String>,
     /// Velocity scale of smooth friction [default: 0.01].
@@ -385,6 +386,8 @@ fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         DEFAULT_FRICTION_SCALE,
     )?)?;
     let friction = match pick(a.friction.clone(), "--friction", &scen.friction) {
+        // As in simulate: the exact law's jumps at qd = 0 stall rk45's step control.
+        None if integrator == IntegratorKind::Rk45 => FrictionModel::StickSlip,
         None => FrictionModel::Exact,
         Some((law, _)) if law == "exact" => FrictionModel::Exact,
         Some((law, _)) if law == "smooth" => FrictionModel::Smooth {
