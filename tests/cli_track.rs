@@ -297,6 +297,19 @@ fn simulate_tau_may_use_the_gravity_terms() {
         (q[0] - 0.3).abs() < 1e-9 && (q[1] + 0.4).abs() < 1e-9,
         "{q:?}"
     );
+    // A track scenario is not a simulate scenario.
+    let (code, _, err) = robot_sim(&[
+        "simulate",
+        "--scenario",
+        "scenarios/track-mismatch.toml",
+        "--out",
+        dir.s(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("a setting of `robot-sim track`") && err.contains("track-mismatch.toml:"),
+        "{err}"
+    );
     // g3 on a 2-joint arm: bad input.
     let (code, _, err) = robot_sim(&["simulate", "--tau", "g3", "--tau", "0", "--out", dir.s()]);
     assert_eq!(code, 2);

@@ -17,7 +17,7 @@
 //! `rest_tol`, as the flags of the same names. Unknown keys are errors; every error names
 //! the file, line and column.
 //!
-//! `robot-sim track` reads the same files plus its own keys (`simulate` ignores them):
+//! `robot-sim track` reads the same files plus its own keys (`simulate` refuses them):
 //!
 //! ```toml
 //! from = ["-pi/2", 0]          # start of the move (the arm starts there at rest)
@@ -108,6 +108,21 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// Where the file sets a key that only `track` reads (the first such key), if it does.
+    pub fn track_setting(&self) -> Option<&str> {
+        let lists = [&self.from, &self.to, &self.kp, &self.kd, &self.tau_max];
+        let strings = [&self.profile, &self.controller];
+        lists
+            .into_iter()
+            .flatten()
+            .map(|l| l.at.as_str())
+            .chain(strings.into_iter().flatten().map(|l| l.at.as_str()))
+            .chain(self.move_time.iter().map(|l| l.at.as_str()))
+            .chain(self.via.iter().map(|l| l.at.as_str()))
+            .chain(self.controller_set.iter().map(|(_, l)| l.at.as_str()))
+            .next()
+    }
+
     /// The directory relative model paths are resolved against.
     pub fn dir(&self) -> &Path {
         self.path.parent().unwrap_or(Path::new(""))

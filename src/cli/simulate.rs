@@ -281,6 +281,13 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         Some(p) => scenario::load(p)?,
         None => Scenario::default(),
     };
+    if let Some(at) = scen.track_setting() {
+        return Err(CliError::input(format!(
+            "{at}: a setting of `robot-sim track`, not of simulate; run `robot-sim track \
+             --scenario {}`",
+            scen.path.display()
+        )));
+    }
     let (mut model, model_file, compiled) = resolve_model(&a.model, &scen)?;
     let compiled = compiled.filter(|_| !a.derive_at_runtime);
     let n = model.joints.len();
