@@ -292,3 +292,42 @@ fn a_folder_with_other_files_keeps_them_and_a_failed_run_leaves_it_as_it_was() {
     assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
     assert_eq!(listing(&dir.0), ["d"]);
 }
+
+#[test]
+fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
+    let dir = TempDir::new("sigint");
+    let out = dir.join("d");
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots"]);
+    assert_eq!(code, 0, "{err}");
+    let before = fs::read(out.join("trajectory.csv")).expect("csv");
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        let child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
+            .args([
+                "simulate",
+                "--out",
+                s(&out),
+                "--no-plots",
+                "--duration",
+                "40000",
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("robot-sim runs");
+        std::thread::sleep(Duration::from_millis(1500));
+        // SAFETY: signalling our own child by its id.
+        unsafe {
+            libc::kill(child.id() as libc::pid_t, signal);
+        }
+        let done = child.wait_with_output().expect("waits");
+        let err = String::from_utf8_lossy(&done.stderr);
+        assert_eq!(done.status.code(), Some(130), "{err}");
+        assert!(err.contains("interrupted"), "{err}");
+        // 4,000,001 samples: the run says how large its CSV would be before it starts.
+        assert!(err.contains("warning: trajectory.csv will be about"), "{err}");
+        assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
+        assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
+        assert_eq!(listing(&dir.0), ["d"], "temporary files left");
+    }
+}

@@ -3,6 +3,7 @@
 pub mod args;
 pub mod derive;
 pub mod eval;
+pub mod interrupt;
 pub mod models;
 pub mod scenario;
 pub mod simulate;

@@ -700,6 +700,14 @@ impl<const N: usize, I: TorqueInput<N>> TorqueInput<N> for Reporting<'_, I> {
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, robot_sim::input::InputError> {
         self.progress.at(t);
+        if super::interrupt::requested() {
+            // Stops the run; `execute` reports the interrupt.
+            return Err(robot_sim::input::InputError::NonFinite {
+                joint: 1,
+                t,
+                value: f64::NAN,
+            });
+        }
         self.inner.try_torque(t, q, qd)
     }
 }
@@ -731,6 +739,9 @@ fn rest<const N: usize>(traj: &Trajectory<N>, tol: f64) -> Option<Rest<N>> {
         max_speed: s[k..].iter().map(|x| x.qd.amax()).fold(0.0, f64::max),
     })
 }
+
+/// Estimated CSV size (bytes) above which a run says so before it starts.
+const LARGE_CSV: f64 = 5e8;
 
 /// Largest joint speed (rad/s or m/s) after the rest time for "came to rest" (the
 /// lecture's Euler chatters at a few 1e-2 rad/s around a resting joint).
@@ -929,9 +940,21 @@ fn execute<const N: usize, D: Dynamics<N>>(
         },
         progress: &progress,
     };
+    // A CSV row holds t and q, qd, qdd, tau of every joint, ~22 bytes a number.
+    let csv_bytes = (prep.config.steps() + 1) as f64 * (1 + 4 * p.model.joints.len()) as f64 * 22.0;
+    if csv_bytes > LARGE_CSV {
+        eprintln!(
+            "warning: trajectory.csv will be about {:.1} GB ({} samples); a larger --dt or a \
+             shorter --duration makes it smaller",
+            csv_bytes / 1e9,
+            prep.config.steps() + 1
+        );
+    }
+    super::interrupt::install();
     let result = simulate(arm, &input, &prep.config);
     let elapsed = started.elapsed();
     progress.done();
+    super::interrupt::check(&p.out)?;
     let traj = match result {
         Ok(t) => t,
         Err(e) => {
@@ -986,6 +1009,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let csv = out.join("trajectory.csv");
     traj.write_csv(&csv)
         .map_err(|e| stage.failed("trajectory.csv", e))?;
+    super::interrupt::check(&p.out)?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
     let mut html_info = Value::Null;
@@ -1027,6 +1051,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         )
         .map_err(|e| stage.failed("joints.png", e))?;
         written.push("joints.png".to_owned());
+        super::interrupt::check(&p.out)?;
 
         progress.writing("energy.png");
         let path = out.join("energy.png");
@@ -1039,6 +1064,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         )
         .map_err(|e| stage.failed("energy.png", e))?;
         written.push("energy.png".to_owned());
+        super::interrupt::check(&p.out)?;
 
         progress.writing("arm.gif");
         // Each frame redraws the trace through all samples before it: on long runs the
@@ -1145,6 +1171,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         fail,
     )?;
     written.push("summary.json".to_owned());
+    super::interrupt::check(&p.out)?;
     stage.commit()?;
 
     say!(
