@@ -164,6 +164,36 @@ fn pd_gravity_with_coulomb_friction_stops_inside_the_stiction_band() {
             c[i]
         );
     }
+
+    // With stick-slip friction the arm sticks for good (no chatter, no creep), at dt = 1 ms,
+    // inside the same band.
+    let mut config = SimConfig::new(IntegratorKind::Rk4, 1e-3, 10.0, hanging(), V2::zeros());
+    config.friction = robot_sim::FrictionModel::StickSlip;
+    let traj = simulate(&arm, &input, &config).unwrap();
+    let s = traj.samples();
+    let last = s.last().unwrap();
+    let e = target - last.q;
+    let drift = s[s.len() - 1000..]
+        .iter()
+        .map(|x| (x.q - last.q).amax())
+        .fold(0.0, f64::max);
+    println!(
+        "pd-gravity, stick-slip friction: e = [{:.4}, {:.4}] rad, |Kp e| = [{:.3}, {:.3}] N m, \
+         drift over the last 1 s {drift:.2e} rad",
+        e[0],
+        e[1],
+        (kp[0] * e[0]).abs(),
+        (kp[1] * e[1]).abs(),
+    );
+    assert!(drift < 1e-9, "still moving: {drift}");
+    assert!(e.amax() > 5e-3, "{e}");
+    for i in 0..2 {
+        assert!(
+            (kp[i] * e[i]).abs() <= c[i] * (1.0 + 1e-9),
+            "joint {}",
+            i + 1
+        );
+    }
 }
 
 #[test]
