@@ -325,9 +325,39 @@ fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
         assert_eq!(done.status.code(), Some(130), "{err}");
         assert!(err.contains("interrupted"), "{err}");
         // 4,000,001 samples: the run says how large its CSV would be before it starts.
-        assert!(err.contains("warning: trajectory.csv will be about"), "{err}");
+        assert!(
+            err.contains("warning: trajectory.csv will be about"),
+            "{err}"
+        );
         assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
         assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
         assert_eq!(listing(&dir.0), ["d"], "temporary files left");
     }
+}
+
+#[test]
+fn output_every_decimates_the_csv_and_keeps_the_last_sample() {
+    let dir = TempDir::new("output-every");
+    let out = dir.join("d");
+    let (code, _, err) = robot_sim(&[
+        "simulate",
+        "--out",
+        s(&out),
+        "--no-plots",
+        "--output-every",
+        "7",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = fs::read_to_string(out.join("trajectory.csv")).expect("csv");
+    let times: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().expect("t").parse().expect("number"))
+        .collect();
+    // Samples 0, 7, 14, ..., 1197 and the last, 1200 (t = 12 s).
+    assert_eq!(times.len(), 1200 / 7 + 2);
+    assert!((times[1] - 0.07).abs() < 1e-12);
+    assert_eq!(*times.last().expect("last"), 12.0);
+    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--output-every", "0"]);
+    assert_eq!(code, 2, "{err}");
 }

@@ -126,6 +126,9 @@ pub struct SimulateArgs {
     /// rk45: most steps (accepted and rejected) before giving up [default: 1000000].
     #[arg(long, value_name = "N")]
     pub max_steps: Option<usize>,
+    /// trajectory.csv: every N-th sample only (and the last) [default: 1].
+    #[arg(long, value_name = "N")]
+    pub output_every: Option<usize>,
     /// GIF: every N-th sample is a frame (raised to keep at most 600 frames) [default: 10].
     #[arg(long, value_name = "N")]
     pub every: Option<usize>,
@@ -164,6 +167,8 @@ struct Plan {
     rtol: f64,
     atol: f64,
     max_steps: usize,
+    /// trajectory.csv keeps every this many samples.
+    output_every: usize,
     every: usize,
     rest_tol: f64,
     out: PathBuf,
@@ -391,6 +396,11 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
     }
     let rtol = positive(num(&a.rtol, "--rtol", &scen.rtol, 1e-6)?)?;
     let atol = positive(num(&a.atol, "--atol", &scen.atol, 1e-9)?)?;
+    let output_every = match a.output_every {
+        Some(0) => return Err(CliError::input("--output-every: must be at least 1")),
+        Some(k) => k,
+        None => 1,
+    };
     let max_steps = match a.max_steps {
         Some(0) => return Err(CliError::input("--max-steps: must be at least 1")),
         Some(k) => k,
@@ -430,6 +440,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         rtol,
         atol,
         max_steps,
+        output_every,
         every,
         rest_tol,
         out: a.out.clone(),
@@ -941,13 +952,13 @@ fn execute<const N: usize, D: Dynamics<N>>(
         progress: &progress,
     };
     // A CSV row holds t and q, qd, qdd, tau of every joint, ~22 bytes a number.
-    let csv_bytes = (prep.config.steps() + 1) as f64 * (1 + 4 * p.model.joints.len()) as f64 * 22.0;
+    let rows = prep.config.steps() / p.output_every + 2;
+    let csv_bytes = rows as f64 * (1 + 4 * p.model.joints.len()) as f64 * 22.0;
     if csv_bytes > LARGE_CSV {
         eprintln!(
-            "warning: trajectory.csv will be about {:.1} GB ({} samples); a larger --dt or a \
-             shorter --duration makes it smaller",
+            "warning: trajectory.csv will be about {:.1} GB ({rows} rows); --output-every N \
+             keeps every N-th sample, a larger --dt or a shorter --duration makes it smaller",
             csv_bytes / 1e9,
-            prep.config.steps() + 1
         );
     }
     super::interrupt::install();
@@ -1007,8 +1018,26 @@ fn execute<const N: usize, D: Dynamics<N>>(
     let out = stage.path();
     let mut written = Vec::new();
     let csv = out.join("trajectory.csv");
-    traj.write_csv(&csv)
-        .map_err(|e| stage.failed("trajectory.csv", e))?;
+    if p.output_every > 1 {
+        let mut kept = Trajectory::with_capacity(
+            traj.model_name(),
+            arm.joint_names(),
+            traj.integrator(),
+            traj.len() / p.output_every + 2,
+        )
+        .with_dof(dof);
+        let last_index = traj.len() - 1;
+        for (i, s) in traj.samples().iter().enumerate() {
+            if i % p.output_every == 0 || i == last_index {
+                kept.push(*s);
+            }
+        }
+        kept.set_stats(stats);
+        kept.write_csv(&csv)
+    } else {
+        traj.write_csv(&csv)
+    }
+    .map_err(|e| stage.failed("trajectory.csv", e))?;
     super::interrupt::check(&p.out)?;
     written.push("trajectory.csv".to_owned());
     let mut gif_info = Value::Null;
@@ -1130,6 +1159,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         "duration": p.duration,
         "steps": prep.config.steps(),
         "samples": traj.len(),
+        "output_every": p.output_every,
         "stats": {
             "accepted_steps": stats.accepted_steps,
             "rejected_steps": stats.rejected_steps,
