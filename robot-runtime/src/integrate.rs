@@ -39,8 +39,20 @@
 //! the right-hand side then jumps by `2c` at every crossing of `qd = 0`, the error
 //! estimate of every step straddling the jump is of order `h c / M`, and the step size
 //! collapses to ~`atol M / c`. The run then stops with [`SimError::StepLimit`] (after
-//! `max_steps`, default 10^6) whose message says so; use [`FrictionModel::Smooth`] with
-//! rk45, or a fixed-step scheme.
+//! `max_steps`, default 10^6) whose message says so; use [`FrictionModel::StickSlip`] (or
+//! [`FrictionModel::Smooth`]) with rk45, or a fixed-step scheme.
+//!
+//! # Stick-slip friction ([`FrictionModel::StickSlip`])
+//!
+//! A joint at rest sticks while the torque holding it stays within its Coulomb level
+//! ([`crate::forward::stick_slip_accelerations`]). The schemes make a joint land at rest:
+//! after a fixed step, a joint whose velocity crossed zero and would stick there gets
+//! exactly zero velocity; rk45 treats each zero crossing of a sliding joint's velocity as an
+//! event (a rejected trial through a crossing aims the next trial at it; an accepted step
+//! that crosses is cut at the crossing, located by bisection on the dense output, and the
+//! integration restarts there with the joint at rest). A sliding joint slower than
+//! [`STICK_BAND`] that would stick is set at rest too. The right-hand side is then smooth
+//! between events, so rk45's steps stay large.
 //!
 //! # Coulomb friction and chattering
 //!
