@@ -1227,15 +1227,21 @@ fn execute<const N: usize, D: Dynamics<N>>(
         balance.friction_loss
     );
     match &rest {
-        Some(r) if r.max_speed > 1e-6 => say!(
-            "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; the velocities chatter \
+        Some(r)
+            if r.max_speed > 1e-6
+                && p.friction == FrictionModel::Exact
+                && !p.integrator.is_adaptive() =>
+        {
+            say!(
+                "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; the velocities chatter \
              around zero up to {:.3} {qdu}, the exact Coulomb law under a fixed step: \
              --friction stick-slip holds the arm still)",
-            fmt_vec(&r.q, dof),
-            p.rest_tol,
-            r.since,
-            r.max_speed
-        ),
+                fmt_vec(&r.q, dof),
+                p.rest_tol,
+                r.since,
+                r.max_speed
+            )
+        }
         Some(r) => say!(
             "came to rest at q = {} {qu} (within {:e} from t = {:.2} s)",
             fmt_vec(&r.q, dof),
