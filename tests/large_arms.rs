@@ -100,7 +100,7 @@ fn simulate_runs_a_20_joint_arm_with_20_columns() {
 
 #[test]
 fn derive_refuses_to_expand_a_large_arm_and_prints_its_program() {
-    let (code, _, err) = robot_sim(&["derive", "examples/models/panda.toml"]);
+    let (code, _, err) = robot_sim(&["derive", "examples/models/chain12.toml"]);
     assert_eq!(code, 2);
     assert!(err.contains("--format program"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");

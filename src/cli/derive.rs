@@ -4,7 +4,6 @@ use super::args::CliError;
 use super::load_model;
 use clap::{Args, ValueEnum};
 use robot_symbolic::codegen::listing::listing;
-use robot_symbolic::codegen::select::closed_form_pays;
 use robot_symbolic::codegen::{Strategy, choose};
 use robot_symbolic::{Equations, Method, ParamMode, report};
 use std::path::PathBuf;
@@ -22,6 +21,10 @@ pub enum Format {
     /// assignments, with their operation counts; works for arms of any size.
     Program,
 }
+
+/// Most joints `derive` expands without `--expand`: a 9-joint spatial arm takes 3 s and
+/// 0.4 GB, each further joint about five times more.
+pub const DERIVE_MAX_DOF: usize = 9;
 
 /// Arguments of `derive`.
 #[derive(Args, Debug)]
@@ -87,9 +90,9 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         }
         return super::print_stdout(&out);
     }
-    if !closed_form_pays(&model) && !a.expand {
+    if model.joints.len() > DERIVE_MAX_DOF && !a.expand {
         return Err(CliError::input(format!(
-            "{}: {} joints with full inertia tensors: the expanded closed form is too large to print (hundreds of thousands of terms); \
+            "{}: {} joints: the expanded closed form is too large to print (it grows about fivefold per spatial joint: 19 MB of text for 7, 39 MB for 9); \
              `derive --format program` prints the generated recursion, `--expand` derives the closed form anyway",
             a.model.display(),
             model.joints.len()
