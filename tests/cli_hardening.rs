@@ -3,36 +3,11 @@
 
 mod common;
 
-use common::robot_sim;
+use common::{TempDir, robot_sim};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// A fresh, unique directory under the system's temp dir (removed on drop).
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!(
-            "robot-sim-cli-hardening-{}-{name}",
-            std::process::id()
-        ));
-        let _ = fs::remove_dir_all(&p);
-        fs::create_dir_all(&p).expect("temp dir");
-        TempDir(p)
-    }
-
-    fn join(&self, f: &str) -> PathBuf {
-        self.0.join(f)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 path")
@@ -69,7 +44,7 @@ fn no_crash(args: &[&str], secs: u64) -> (i32, String, String) {
 
 #[test]
 fn a_torque_text_of_40000_terms_is_a_clear_error() {
-    let dir = TempDir::new("tau-sum");
+    let dir = TempDir::created("tau-sum");
     let sum = vec!["0"; 40_000].join("+");
     let out = dir.join("out");
     let (code, _, err) = no_crash(
@@ -88,7 +63,7 @@ fn a_torque_text_of_40000_terms_is_a_clear_error() {
 
 #[test]
 fn torque_texts_nested_deep_or_with_many_signs_are_clear_errors() {
-    let dir = TempDir::new("tau-deep");
+    let dir = TempDir::created("tau-deep");
     let out = dir.join("out");
     let parens = format!("{}0{}", "(".repeat(60_000), ")".repeat(60_000));
     let signs = format!("{}1", "-".repeat(120_000));
@@ -112,7 +87,7 @@ fn torque_texts_nested_deep_or_with_many_signs_are_clear_errors() {
 
 #[test]
 fn torque_texts_within_the_limits_run() {
-    let dir = TempDir::new("tau-fine");
+    let dir = TempDir::created("tau-fine");
     let out = dir.join("out");
     let sum = vec!["0.001*q1"; 450].join("+");
     let nested = format!("{}0{}", "(".repeat(60), ")".repeat(60));
@@ -138,7 +113,7 @@ fn torque_texts_within_the_limits_run() {
 
 #[test]
 fn a_model_expression_of_30000_terms_derives() {
-    let dir = TempDir::new("model-sum");
+    let dir = TempDir::created("model-sum");
     let sum = vec!["a1/30000"; 30_000].join(" + ");
     let m = model_with_a(&dir, "sum.toml", &sum);
     let (code, out, err) = no_crash(&["derive", s(&m)], 60);
@@ -156,7 +131,7 @@ fn a_model_expression_of_30000_terms_derives() {
 
 #[test]
 fn deep_model_expressions_are_errors_that_show_only_their_start() {
-    let dir = TempDir::new("model-deep");
+    let dir = TempDir::created("model-deep");
     for (name, text) in [
         (
             "parens.toml",
@@ -219,7 +194,7 @@ fn listing(dir: &Path) -> Vec<String> {
 
 #[test]
 fn an_output_folder_holds_one_whole_run() {
-    let dir = TempDir::new("staging");
+    let dir = TempDir::created("staging");
     let out = dir.join("d");
     // An output name taken by a directory no longer fails half-way.
     fs::create_dir_all(out.join("arm.gif")).expect("mkdir");
@@ -245,12 +220,12 @@ fn an_output_folder_holds_one_whole_run() {
     let summary = fs::read_to_string(out.join("summary.json")).expect("summary");
     assert!(summary.contains("\"g\": 0"), "{summary}");
     // No staging folder is left beside it.
-    assert_eq!(listing(&dir.0), ["d"]);
+    assert_eq!(listing(dir.path()), ["d"]);
 }
 
 #[test]
 fn a_folder_with_other_files_keeps_them_and_a_failed_run_leaves_it_as_it_was() {
-    let dir = TempDir::new("staging-other");
+    let dir = TempDir::created("staging-other");
     let out = dir.join("d");
     fs::create_dir_all(&out).expect("mkdir");
     fs::write(out.join("notes.txt"), "mine").expect("write");
@@ -290,12 +265,12 @@ fn a_folder_with_other_files_keeps_them_and_a_failed_run_leaves_it_as_it_was() {
         ["notes.txt", "summary.json", "trajectory.csv"]
     );
     assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
-    assert_eq!(listing(&dir.0), ["d"]);
+    assert_eq!(listing(dir.path()), ["d"]);
 }
 
 #[test]
 fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
-    let dir = TempDir::new("sigint");
+    let dir = TempDir::created("sigint");
     let out = dir.join("d");
     let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots"]);
     assert_eq!(code, 0, "{err}");
@@ -331,13 +306,13 @@ fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
         );
         assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
         assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
-        assert_eq!(listing(&dir.0), ["d"], "temporary files left");
+        assert_eq!(listing(dir.path()), ["d"], "temporary files left");
     }
 }
 
 #[test]
 fn output_every_decimates_the_csv_and_keeps_the_last_sample() {
-    let dir = TempDir::new("output-every");
+    let dir = TempDir::created("output-every");
     let out = dir.join("d");
     let (code, _, err) = robot_sim(&[
         "simulate",

@@ -8,54 +8,13 @@
 
 mod common;
 
-use common::robot_sim;
+use common::{TempDir, robot_sim, run_ok, summary};
 use serde_json::Value;
 use std::fs;
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// A fresh, unique, not yet existing directory under the system's temp dir (removed on drop).
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let p =
-            std::env::temp_dir().join(format!("robot-sim-cli-html-{}-{name}", std::process::id()));
-        let _ = fs::remove_dir_all(&p);
-        TempDir(p)
-    }
-
-    fn join(&self, f: &str) -> PathBuf {
-        self.0.join(f)
-    }
-
-    fn s(&self) -> &str {
-        self.0.to_str().expect("UTF-8 temp path")
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Runs `simulate` with `args` into `dir` and expects success.
-fn run_ok(dir: &TempDir, args: &[&str]) -> String {
-    let mut all = vec!["simulate"];
-    all.extend_from_slice(args);
-    all.extend(["--out", dir.s()]);
-    let (code, out, err) = robot_sim(&all);
-    assert_eq!(code, 0, "{all:?}\nstdout: {out}\nstderr: {err}");
-    out
-}
-
-fn summary(dir: &TempDir) -> Value {
-    serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).expect("summary.json"))
-        .expect("summary is JSON")
-}
 
 /// The page's embedded run data.
 fn page_data(html: &str) -> Value {
@@ -114,7 +73,7 @@ fn network_references(html: &str) -> Vec<String> {
 #[test]
 fn the_page_embeds_the_run_and_loads_nothing() {
     let dir = TempDir::new("default");
-    let out = run_ok(&dir, &[]);
+    let out = run_ok("simulate", &dir, &[]);
     assert!(out.contains("arm.html (1201 frames"), "{out}");
     let html = fs::read_to_string(dir.join("arm.html")).expect("arm.html");
     assert!(html.starts_with("<!DOCTYPE html>"));
@@ -188,7 +147,11 @@ fn the_page_embeds_the_run_and_loads_nothing() {
 #[test]
 fn a_spatial_arm_gets_its_axes_and_an_isometric_gif() {
     let dir = TempDir::new("puma");
-    run_ok(&dir, &["examples/models/puma560.toml", "--duration", "0.5"]);
+    run_ok(
+        "simulate",
+        &dir,
+        &["examples/models/puma560.toml", "--duration", "0.5"],
+    );
     let html = fs::read_to_string(dir.join("arm.html")).expect("arm.html");
     assert!(network_references(&html).is_empty());
     let d = page_data(&html);
@@ -208,7 +171,11 @@ fn a_spatial_arm_gets_its_axes_and_an_isometric_gif() {
 #[test]
 fn a_seven_joint_twelve_second_page_stays_under_two_megabytes() {
     let dir = TempDir::new("panda");
-    run_ok(&dir, &["examples/models/panda.toml", "--duration", "12"]);
+    run_ok(
+        "simulate",
+        &dir,
+        &["examples/models/panda.toml", "--duration", "12"],
+    );
     let bytes = fs::metadata(dir.join("arm.html")).expect("arm.html").len();
     assert!(bytes < 2_000_000, "arm.html is {bytes} bytes");
     let d = page_data(&fs::read_to_string(dir.join("arm.html")).expect("arm.html"));
@@ -221,7 +188,7 @@ fn a_seven_joint_twelve_second_page_stays_under_two_megabytes() {
 #[test]
 fn long_runs_are_decimated_keeping_the_last_sample() {
     let dir = TempDir::new("long");
-    run_ok(&dir, &["--dt", "0.001", "--duration", "12"]);
+    run_ok("simulate", &dir, &["--dt", "0.001", "--duration", "12"]);
     let d = page_data(&fs::read_to_string(dir.join("arm.html")).expect("arm.html"));
     let t = nums(&d["t"]);
     assert!(t.len() <= 3001, "{} frames", t.len());
@@ -241,9 +208,9 @@ fn long_runs_are_decimated_keeping_the_last_sample() {
 #[test]
 fn gif_view_flag() {
     let dir = TempDir::new("view");
-    run_ok(&dir, &["--duration", "0.2", "--view", "iso"]);
+    run_ok("simulate", &dir, &["--duration", "0.2", "--view", "iso"]);
     assert_eq!(summary(&dir)["gif"]["view"], "iso");
-    run_ok(&dir, &["--duration", "0.2", "--view", "XZ"]);
+    run_ok("simulate", &dir, &["--duration", "0.2", "--view", "XZ"]);
     assert_eq!(summary(&dir)["gif"]["view"], "xz");
     let bad = TempDir::new("badview");
     let (code, _, err) = robot_sim(&["simulate", "--view", "top", "--out", bad.s()]);
@@ -252,7 +219,7 @@ fn gif_view_flag() {
         err.contains("--view: unknown view `top`; valid: xy, xz, yz, iso"),
         "{err}"
     );
-    assert!(!bad.0.exists(), "nothing written on bad input");
+    assert!(!bad.path().exists(), "nothing written on bad input");
 }
 
 // ---- in a real browser ----------------------------------------------------------------
@@ -310,7 +277,7 @@ fn load(chromium: &Path, page: &Path, fragment: &str, png: &Path) -> Shot {
         "profile-{}",
         png.file_stem().and_then(|s| s.to_str()).unwrap_or("x")
     ));
-    fs::create_dir_all(&profile.0).expect("profile dir");
+    fs::create_dir_all(profile.path()).expect("profile dir");
     let url = format!("file://{}#{fragment}", page.display());
     let mut child = Command::new(chromium)
         .args([
@@ -561,7 +528,7 @@ fn browser_shows_the_lecture_arm_where_the_trajectory_puts_it() {
         return;
     };
     let dir = TempDir::new("browser-2r");
-    run_ok(&dir, &[]);
+    run_ok("simulate", &dir, &[]);
     let times = ["0", "0.8", "11"];
     let (d, shots) = shots(&chromium, &dir, &times);
     // The planar arm is seen straight on, x right and y up: screen = c + s (x, -y).
@@ -600,7 +567,11 @@ fn browser_shows_a_spatial_arm_moving_the_right_way() {
         return;
     };
     let dir = TempDir::new("browser-puma");
-    run_ok(&dir, &["examples/models/puma560.toml", "--duration", "3"]);
+    run_ok(
+        "simulate",
+        &dir,
+        &["examples/models/puma560.toml", "--duration", "3"],
+    );
     let times = ["0", "1"];
     let (d, shots) = shots(&chromium, &dir, &times);
     let w0 = frame_at(&d, 0.0).1;

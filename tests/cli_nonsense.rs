@@ -2,33 +2,9 @@
 
 mod common;
 
-use common::robot_sim;
+use common::{TempDir, robot_sim};
 use std::fs;
 use std::path::{Path, PathBuf};
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!(
-            "robot-sim-cli-nonsense-{}-{name}",
-            std::process::id()
-        ));
-        let _ = fs::remove_dir_all(&p);
-        fs::create_dir_all(&p).expect("temp dir");
-        TempDir(p)
-    }
-
-    fn join(&self, f: &str) -> PathBuf {
-        self.0.join(f)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 path")
@@ -50,7 +26,7 @@ fn edited(dir: &TempDir, name: &str, from: &str, to: &str) -> PathBuf {
 
 #[test]
 fn negative_friction_is_rejected_in_the_file_and_by_set() {
-    let dir = TempDir::new("friction");
+    let dir = TempDir::created("friction");
     let m = edited(&dir, "neg.toml", "b1 = 0.5", "b1 = -0.5");
     let (code, _, err) = robot_sim(&["derive", s(&m)]);
     assert_eq!(code, 2, "{err}");
@@ -76,7 +52,7 @@ fn negative_friction_is_rejected_in_the_file_and_by_set() {
 
 #[test]
 fn a_negative_principal_moment_is_an_error_and_the_triangle_inequality_a_warning() {
-    let dir = TempDir::new("inertia");
+    let dir = TempDir::created("inertia");
     let src = lecture().replacen(
         "com = [0, 0, 0]     # point mass at the tip of link 1",
         "com = [0, 0, 0]\ninertia = [[-0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.2]]",
@@ -102,7 +78,7 @@ fn a_negative_principal_moment_is_an_error_and_the_triangle_inequality_a_warning
 
 #[test]
 fn a_model_without_mass_warns_that_m_is_singular() {
-    let dir = TempDir::new("massless");
+    let dir = TempDir::created("massless");
     let src = lecture()
         .replacen("m1 = 2.0", "m1 = 0.0", 1)
         .replacen("m2 = 1.0", "m2 = 0.0", 1);
@@ -118,7 +94,7 @@ fn a_model_without_mass_warns_that_m_is_singular() {
 
 #[test]
 fn flags_that_do_not_apply_are_errors() {
-    let dir = TempDir::new("flags");
+    let dir = TempDir::created("flags");
     let out = dir.join("out");
     for (args, phrase) in [
         (
@@ -155,7 +131,7 @@ fn derive_and_eval_take_built_in_names_and_a_file_of_that_name_wins() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("\"M\""), "{out}");
     // A file named like a built-in model is used, with a note.
-    let dir = TempDir::new("names");
+    let dir = TempDir::created("names");
     let f = edited(&dir, "planar_2r", "m1 = 2.0", "m1 = 7.0");
     let (code, out, err) = robot_sim(&["derive", s(&f), "--set", "m2=1"]);
     assert_eq!(code, 0, "{err}");
@@ -182,11 +158,11 @@ fn derive_set_substitutes_only_the_named_parameter() {
 
 #[test]
 fn directories_and_empty_files_are_not_not_found() {
-    let dir = TempDir::new("not-models");
+    let dir = TempDir::created("not-models");
     let empty = dir.join("empty.toml");
     fs::write(&empty, "").expect("write");
     for (model, phrase) in [
-        (s(&dir.0).to_owned(), "is a directory"),
+        (dir.s().to_owned(), "is a directory"),
         (s(&empty).to_owned(), "is empty"),
         ("/dev/null".to_owned(), "is empty"),
     ] {
@@ -203,7 +179,7 @@ fn directories_and_empty_files_are_not_not_found() {
 
 #[test]
 fn the_summary_separates_friction_losses_from_drift_and_warns_on_lecture_euler_drift() {
-    let dir = TempDir::new("energy");
+    let dir = TempDir::created("energy");
     let out = dir.join("out");
     let (code, stdout, err) = robot_sim(&["simulate", "--no-plots", "--out", s(&out)]);
     assert_eq!(code, 0, "{err}");
@@ -241,7 +217,7 @@ fn the_summary_separates_friction_losses_from_drift_and_warns_on_lecture_euler_d
 
 #[test]
 fn the_sample_limit_message_is_short_and_suggests_a_shorter_duration() {
-    let dir = TempDir::new("samples");
+    let dir = TempDir::created("samples");
     let out = dir.join("out");
     let (code, _, err) = robot_sim(&["simulate", "--dt", "1e-300", "--out", s(&out)]);
     assert_eq!(code, 2, "{err}");
@@ -251,7 +227,7 @@ fn the_sample_limit_message_is_short_and_suggests_a_shorter_duration() {
 
 #[test]
 fn one_model_file_error_says_error_once() {
-    let dir = TempDir::new("once");
+    let dir = TempDir::created("once");
     let m = edited(&dir, "bad.toml", "a = \"a1\"", "a = \"a1 +\"");
     let (code, _, err) = robot_sim(&["derive", s(&m)]);
     assert_eq!(code, 2, "{err}");

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::robot_sim;
+use common::{TempDir, robot_sim, run_ok};
 use robot_sim::models::{Planar2R, Planar3R};
 use robot_sim::nalgebra::SVector;
 use robot_sim::runtime_model::RuntimeModel;
@@ -12,49 +12,7 @@ use robot_sim::{Dynamics, ExprTorque, IntegratorKind, SimConfig, Trajectory, sim
 use serde_json::Value;
 use std::f64::consts::FRAC_PI_2;
 use std::fs;
-use std::path::{Path, PathBuf};
-
-/// A fresh, unique, not yet existing directory under the system's temp dir (removed on drop).
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!(
-            "robot-sim-cli-simulate-{}-{name}",
-            std::process::id()
-        ));
-        let _ = fs::remove_dir_all(&p);
-        TempDir(p)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    fn join(&self, f: &str) -> PathBuf {
-        self.0.join(f)
-    }
-
-    fn s(&self) -> &str {
-        self.0.to_str().expect("UTF-8 temp path")
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Runs `simulate` with `args` into `dir` and expects success.
-fn run_ok(dir: &TempDir, args: &[&str]) -> String {
-    let mut all = vec!["simulate"];
-    all.extend_from_slice(args);
-    all.extend(["--out", dir.s()]);
-    let (code, out, err) = robot_sim(&all);
-    assert_eq!(code, 0, "{all:?}\nstdout: {out}\nstderr: {err}");
-    out
-}
+use std::path::Path;
 
 /// The CSV: header and rows of numbers.
 fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
@@ -86,7 +44,7 @@ const HEADER_2R: &str =
 #[test]
 fn default_run_is_the_lecture_arm_hanging_down_with_all_outputs() {
     let dir = TempDir::new("default");
-    let out = run_ok(&dir, &[]);
+    let out = run_ok("simulate", &dir, &[]);
     assert!(out.contains("model: planar_2r (compiled in)"), "{out}");
     assert!(
         out.contains("came to rest at q = [-1.571, 0.000] rad"),
@@ -165,7 +123,7 @@ fn default_run_is_the_lecture_arm_hanging_down_with_all_outputs() {
 #[test]
 fn no_plots_writes_only_csv_and_summary() {
     let dir = TempDir::new("noplots");
-    run_ok(&dir, &["--no-plots", "--duration", "1"]);
+    run_ok("simulate", &dir, &["--no-plots", "--duration", "1"]);
     let mut names: Vec<String> = fs::read_dir(dir.path())
         .expect("out dir")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
@@ -179,6 +137,7 @@ fn no_plots_writes_only_csv_and_summary() {
 fn options_reach_the_run() {
     let dir = TempDir::new("options");
     let out = run_ok(
+        "simulate",
         &dir,
         &[
             "planar_2r",
@@ -221,6 +180,7 @@ fn options_reach_the_run() {
     // rk45 with smooth friction, the 3R arm.
     let dir = TempDir::new("rk45");
     let out = run_ok(
+        "simulate",
         &dir,
         &[
             "planar_3r",
@@ -249,6 +209,7 @@ fn options_reach_the_run() {
 fn scenario_files_and_flag_overrides() {
     let dir = TempDir::new("scenario");
     let out = run_ok(
+        "simulate",
         &dir,
         &["--scenario", "scenarios/sine-joint2.toml", "--no-plots"],
     );
@@ -263,6 +224,7 @@ fn scenario_files_and_flag_overrides() {
     // Flags win over the file.
     let dir = TempDir::new("scenario-override");
     run_ok(
+        "simulate",
         &dir,
         &[
             "--scenario",
@@ -315,7 +277,7 @@ fn the_lecture_runs_show_what_the_lecture_saw() {
     let run = |name: &str| {
         let dir = TempDir::new(&format!("lecture-{name}"));
         let scen = format!("scenarios/{name}.toml");
-        run_ok(&dir, &["--scenario", &scen, "--no-plots"]);
+        run_ok("simulate", &dir, &["--scenario", &scen, "--no-plots"]);
         let s = summary(&dir);
         assert_eq!(s["integrator"], "lecture-euler", "{name}");
         assert_eq!(f(&s["dt"]), 0.01, "{name}");
@@ -566,9 +528,18 @@ fn cli_compiled_and_run_time_paths_agree() {
         let a = TempDir::new(&format!("paths-{file}-compiled"));
         let b = TempDir::new(&format!("paths-{file}-runtime"));
         let c = TempDir::new(&format!("paths-{file}-forced"));
-        let out_a = run_ok(&a, &[&[file][..], &args, &["--no-plots"]].concat());
-        let out_b = run_ok(&b, &[&[copy.as_str()][..], &args, &["--no-plots"]].concat());
+        let out_a = run_ok(
+            "simulate",
+            &a,
+            &[&[file][..], &args, &["--no-plots"]].concat(),
+        );
+        let out_b = run_ok(
+            "simulate",
+            &b,
+            &[&[copy.as_str()][..], &args, &["--no-plots"]].concat(),
+        );
         let out_c = run_ok(
+            "simulate",
             &c,
             &[&[file][..], &args, &["--no-plots", "--derive-at-runtime"]].concat(),
         );
@@ -593,6 +564,7 @@ fn cli_compiled_and_run_time_paths_agree() {
     // The compiled-in text given as a path is recognised as built in.
     let d = TempDir::new("paths-by-file");
     let out = run_ok(
+        "simulate",
         &d,
         &["models/planar_3r.toml", "--duration", "0.1", "--no-plots"],
     );

@@ -3,50 +3,10 @@
 
 mod common;
 
-use common::robot_sim;
+use common::{TempDir, robot_sim, run_ok, summary};
 use serde_json::Value;
 use std::fs;
-use std::path::{Path, PathBuf};
-
-/// A fresh, not yet existing directory under the system's temp dir (removed on drop).
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let p =
-            std::env::temp_dir().join(format!("robot-sim-cli-track-{}-{name}", std::process::id()));
-        let _ = fs::remove_dir_all(&p);
-        TempDir(p)
-    }
-
-    fn join(&self, f: &str) -> PathBuf {
-        self.0.join(f)
-    }
-
-    fn s(&self) -> &str {
-        self.0.to_str().expect("UTF-8 temp path")
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-fn track_ok(dir: &TempDir, args: &[&str]) -> String {
-    let mut all = vec!["track"];
-    all.extend_from_slice(args);
-    all.extend(["--out", dir.s()]);
-    let (code, out, err) = robot_sim(&all);
-    assert_eq!(code, 0, "{all:?}\nstdout: {out}\nstderr: {err}");
-    out
-}
-
-fn summary(dir: &TempDir) -> Value {
-    serde_json::from_str(&fs::read_to_string(dir.join("summary.json")).expect("summary.json"))
-        .expect("summary is JSON")
-}
+use std::path::Path;
 
 fn floats(v: &Value) -> Vec<f64> {
     v.as_array()
@@ -63,7 +23,7 @@ fn max(v: &[f64]) -> f64 {
 #[test]
 fn defaults_move_the_lecture_arm_from_hanging_to_horizontal() {
     let dir = TempDir::new("defaults");
-    let out = track_ok(&dir, &[]);
+    let out = run_ok("track", &dir, &[]);
     assert!(out.contains("planar_2r (compiled in)"), "{out}");
     assert!(out.contains("computed-torque"), "{out}");
     for f in [
@@ -129,7 +89,7 @@ fn defaults_move_the_lecture_arm_from_hanging_to_horizontal() {
 fn pd_and_feedforward_under_mismatch_and_the_scenario() {
     // Plain PD sags under gravity: the final error is about g/Kp.
     let dir = TempDir::new("pd");
-    track_ok(&dir, &["--controller", "pd", "--no-plots"]);
+    run_ok("track", &dir, &["--controller", "pd", "--no-plots"]);
     let s = summary(&dir);
     let e = floats(&s["tracking"]["final_error"]);
     assert!(e[0] > 0.1, "{e:?}");
@@ -137,7 +97,8 @@ fn pd_and_feedforward_under_mismatch_and_the_scenario() {
 
     // Feedforward with 20 % heavier masses in its model: falls off the path.
     let dir = TempDir::new("ff");
-    let out = track_ok(
+    let out = run_ok(
+        "track",
         &dir,
         &[
             "--controller",
@@ -161,7 +122,8 @@ fn pd_and_feedforward_under_mismatch_and_the_scenario() {
     // The shipped scenario: computed torque with the same mismatch settles next to the
     // target (the steady-state error of its wrong gravity model, ~0.033 rad).
     let dir = TempDir::new("scenario");
-    track_ok(
+    run_ok(
+        "track",
         &dir,
         &["--scenario", "scenarios/track-mismatch.toml", "--no-plots"],
     );
@@ -175,7 +137,8 @@ fn pd_and_feedforward_under_mismatch_and_the_scenario() {
 #[test]
 fn trapezoid_via_points_saturation_and_a_run_time_model() {
     let dir = TempDir::new("trap");
-    track_ok(
+    run_ok(
+        "track",
         &dir,
         &[
             "--profile",
@@ -199,7 +162,8 @@ fn trapezoid_via_points_saturation_and_a_run_time_model() {
     assert!(tmax[0] <= 40.0 && tmax[1] <= 15.0, "{tmax:?}");
 
     let dir = TempDir::new("via");
-    track_ok(
+    run_ok(
+        "track",
         &dir,
         &[
             "--via",
@@ -218,7 +182,8 @@ fn trapezoid_via_points_saturation_and_a_run_time_model() {
 
     // rk45 runs with stick-slip friction by default (as simulate).
     let dir = TempDir::new("rk45");
-    track_ok(
+    run_ok(
+        "track",
         &dir,
         &["--integrator", "rk45", "--controller", "pd", "--no-plots"],
     );
@@ -228,7 +193,8 @@ fn trapezoid_via_points_saturation_and_a_run_time_model() {
 
     // A model file (3 joints, derived at run time) with defaults.
     let dir = TempDir::new("3r-file");
-    track_ok(
+    run_ok(
+        "track",
         &dir,
         &["models/planar_3r.toml", "--move-time", "1", "--no-plots"],
     );
