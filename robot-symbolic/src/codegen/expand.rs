@@ -121,9 +121,9 @@ fn kinematics_impl(ident: &Ident, k: &KinematicsPrograms, n: usize) -> TokenStre
     });
     let j = body(&k.jacobian);
     let (j_q, j_stmts, j_out) = (&j.q, &j.stmts, &j.outputs);
-    // SMatrix::from_row_slice would copy through a slice; from_fn reads the locals.
     let jd = body(&k.jacobian_dot_qd);
     let (jd_q, jd_qd, jd_stmts, jd_ret) = (&jd.q, &jd.qd, &jd.stmts, vector(&jd.outputs));
+    // The Jacobian is built from its columns (nalgebra stores column-major).
     let cols = (0..n).map(|c| {
         let col = (0..6).map(|r| &j_out[r * n + c]);
         quote!([#(#col),*])
