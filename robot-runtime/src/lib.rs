@@ -8,6 +8,7 @@ pub mod forward;
 pub mod input;
 pub mod integrate;
 pub mod kinematics;
+mod scheme;
 pub mod sweep;
 pub mod trajectory;
 

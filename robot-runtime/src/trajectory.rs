@@ -14,7 +14,7 @@ use crate::atomic::write_atomically;
 
 use nalgebra::SVector;
 
-use crate::integrate::IntegratorKind;
+use crate::scheme::IntegratorKind;
 
 /// Work done by the integrator over a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
