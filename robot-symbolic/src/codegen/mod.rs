@@ -7,7 +7,9 @@
 //! and cosine of each angle combination come from one `sin_cos`. Two backends read the
 //! program: [`rust`] emits the body of a generated function (what `#[robot_sim::model]`
 //! expands to, see [`expand`]), and [`tape`] compiles it into a compact interpreted
-//! [`Tape`] for models loaded at run time.
+//! [`Tape`] for models loaded at run time. The Rust backend and the expansion are the
+//! `expand` feature (on by default; quote and proc-macro2): the run-time path (parsing,
+//! deriving, tapes) does without it.
 //!
 //! ```
 //! use robot_symbolic::{Equations, Method, ParamMode, model::Model, codegen};
@@ -25,16 +27,19 @@
 //! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
 //! ```
 
+#[cfg(feature = "expand")]
 pub mod expand;
 pub mod ir;
 pub mod listing;
 pub mod lower;
 pub mod recursive;
+#[cfg(feature = "expand")]
 pub mod rust;
 pub mod select;
 pub mod solve;
 pub mod tape;
 
+#[cfg(feature = "expand")]
 pub use expand::{ItemInfo, expand_fallback, expand_model};
 pub use ir::{Builder, Id, Node, Op, OpCounts, Output, Program, Stage};
 pub use select::{Choice, Strategy, choose};
