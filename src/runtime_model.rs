@@ -136,12 +136,13 @@ struct Kernels {
     inverse_dynamics: Kernel,
     forward_dynamics: Kernel,
     link_poses: Kernel,
+    end_effector_pose: Kernel,
     jacobian: Kernel,
     jacobian_dot_qd: Kernel,
 }
 
 impl Kernels {
-    fn all_mut(&mut self) -> [&mut Kernel; 15] {
+    fn all_mut(&mut self) -> [&mut Kernel; 16] {
         [
             &mut self.mass_matrix,
             &mut self.other_effects,
@@ -156,6 +157,7 @@ impl Kernels {
             &mut self.inverse_dynamics,
             &mut self.forward_dynamics,
             &mut self.link_poses,
+            &mut self.end_effector_pose,
             &mut self.jacobian,
             &mut self.jacobian_dot_qd,
         ]
@@ -264,6 +266,7 @@ impl<const N: usize> RuntimeModel<N> {
             inverse_dynamics: k(&ps.inverse_dynamics)?,
             forward_dynamics: k(&ps.forward_dynamics)?,
             link_poses: k(&kin.link_poses)?,
+            end_effector_pose: k(&kin.end_effector_pose)?,
             jacobian: k(&kin.jacobian)?,
             jacobian_dot_qd: k(&kin.jacobian_dot_qd)?,
         };
@@ -501,6 +504,18 @@ impl<const N: usize> Kinematics<N> for RuntimeModel<N> {
                         Vector3::new(p[9], p[10], p[11]),
                     )
                 })
+            })
+    }
+
+    fn end_effector_pose(&self, q: &SVector<f64, N>) -> (Matrix3<f64>, Vector3<f64>) {
+        let z = SVector::zeros();
+        self.kernels
+            .end_effector_pose
+            .eval(self.used(q), self.used(&z), &[], |o| {
+                (
+                    Matrix3::from_row_slice(&o[..9]),
+                    Vector3::new(o[9], o[10], o[11]),
+                )
             })
     }
 

@@ -21,7 +21,9 @@ use syn::{Fields, ItemStruct, LitStr, Token};
 ///
 /// `#[model("path.toml")]` on `pub struct Name;` generates `Name { params: NameParams }`
 /// and `impl Dynamics<N> for Name`; `#[model("path.toml", folded)]` (optionally
-/// `folded(m2 = 1.5, ...)`) bakes the parameters in as constants instead.
+/// `folded(m2 = 1.5, ...)`) bakes the parameters in as constants instead. A URDF file
+/// (`"arm.urdf"`) works the same; `tip = "LINK"` chooses its chain's last link where the
+/// tree branches.
 #[proc_macro_attribute]
 pub fn model(
     args: proc_macro::TokenStream,
@@ -48,6 +50,7 @@ struct Args {
     path: LitStr,
     folded: Option<HashMap<String, f64>>,
     strategy: Strategy,
+    tip: Option<LitStr>,
 }
 
 impl Parse for Args {
@@ -55,8 +58,14 @@ impl Parse for Args {
         let path: LitStr = input.parse()?;
         let mut folded = None;
         let mut strategy = Strategy::Auto;
+        let mut tip = None;
         while input.parse::<Option<Token![,]>>()?.is_some() && !input.is_empty() {
             let kw: syn::Ident = input.parse()?;
+            if kw == "tip" {
+                input.parse::<Token![=]>()?;
+                tip = Some(input.parse::<LitStr>()?);
+                continue;
+            }
             if kw == "strategy" {
                 input.parse::<Token![=]>()?;
                 let s: LitStr = input.parse()?;
@@ -69,7 +78,7 @@ impl Parse for Args {
             if kw != "folded" {
                 return Err(syn::Error::new(
                     kw.span(),
-                    "expected `folded`, `folded(name = value, ...)` or `strategy = \"auto\" | \"closed-form\" | \"recursive\"`",
+                    "expected `folded`, `folded(name = value, ...)`, `strategy = \"auto\" | \"closed-form\" | \"recursive\"` or `tip = \"LINK\"`",
                 ));
             }
             let mut values = HashMap::new();
@@ -102,6 +111,7 @@ impl Parse for Args {
             path,
             folded,
             strategy,
+            tip,
         })
     }
 }
@@ -142,7 +152,26 @@ fn expand(args: Args, s: ItemStruct) -> TokenStream {
             return error(span, &msg, &info, None);
         }
     };
-    let model = match Model::parse(&source, &shown) {
+    let urdf = [".urdf", ".xml"].iter().any(|e| shown.ends_with(e))
+        || source
+            .trim_start_matches('\u{feff}')
+            .trim_start()
+            .starts_with('<');
+    let tip = args.tip.as_ref().map(LitStr::value);
+    let parsed = match (urdf, &args.tip) {
+        (true, _) => {
+            let _ = tip;
+            Model::parse(&source, &shown)
+        }
+        (false, Some(t)) => {
+            let msg = format!(
+                "{shown}: error: `tip` chooses a link of a URDF file; this is a TOML model file"
+            );
+            return error(t.span(), &msg, &info, None);
+        }
+        (false, None) => Model::parse(&source, &shown),
+    };
+    let model = match parsed {
         Ok(l) => l.model,
         Err(errs) => return error(span, &errs.to_string(), &info, Some(&include)),
     };

@@ -187,12 +187,12 @@ pub struct Frames {
 }
 
 impl Frames {
-    /// Picks the frames of `traj` (a run of `arm`) and computes what they show. `dh` is
-    /// the arm's DH table (one row per joint in use) to draw the joint axes from.
+    /// Picks the frames of `traj` (a run of `arm`) and computes what they show. `rows`
+    /// place the arm's joints (one per joint in use), to draw the joint axes from.
     pub fn of_run<const N: usize, D: Dynamics<N>>(
         arm: &D,
         traj: &Trajectory<N>,
-        dh: Option<(Dh, &[DhRow])>,
+        rows: Option<&[JointRow]>,
     ) -> Frames {
         let dof = traj.dof().min(arm.dof()).min(N);
         let samples = traj.samples();
@@ -216,7 +216,7 @@ impl Frames {
             );
             f.points.push(pts);
         }
-        if let Some((conv, rows)) = dh.filter(|(_, rows)| rows.len() == dof) {
+        if let Some(rows) = rows.filter(|rows| rows.len() == dof) {
             let size = f
                 .points
                 .iter()
@@ -227,7 +227,7 @@ impl Frames {
             let mut axes = Vec::with_capacity(f.q.len());
             let mut agree = true;
             for (q, pts) in f.q.iter().zip(&f.points) {
-                let (origins, dirs) = dh_axes(conv, rows, q);
+                let (origins, dirs) = joint_axes(rows, q);
                 agree &= origins
                     .iter()
                     .zip(&pts[1..])
@@ -270,79 +270,118 @@ fn ordinal(k: usize) -> String {
     format!("{k}{suffix}")
 }
 
-/// The DH conventions of [`dh_axes`] (as in the model files).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Dh {
-    /// Spong: T(i-1, i) = Rz(theta) Tz(d) Tx(a) Rx(alpha); joint i turns about z_{i-1}.
-    Standard,
-    /// Craig: T(i-1, i) = Rx(alpha) Tx(a) Rz(theta) Tz(d); joint i turns about z_i.
-    Modified,
+/// Where a joint sits on the previous link frame, in numbers (as in the model files).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mount {
+    /// Spong's DH row: T(i-1, i) = Rz(theta) Tz(d) Tx(a) Rx(alpha); joint i turns about
+    /// z_{i-1}.
+    Standard {
+        /// Link length, m.
+        a: f64,
+        /// Link twist, rad.
+        alpha: f64,
+        /// Link offset, m.
+        d: f64,
+        /// Joint angle offset, rad.
+        theta: f64,
+    },
+    /// Craig's DH row: T(i-1, i) = Rx(alpha) Tx(a) Rz(theta) Tz(d); joint i turns about z_i.
+    Modified {
+        /// Link length, m.
+        a: f64,
+        /// Link twist, rad.
+        alpha: f64,
+        /// Link offset, m.
+        d: f64,
+        /// Joint angle offset, rad.
+        theta: f64,
+    },
+    /// A general frame: T(xyz) Rz(yaw) Ry(pitch) Rx(roll), then the joint about or along
+    /// the unit `axis` of that frame, through its origin.
+    Frame {
+        /// Origin, m.
+        xyz: [f64; 3],
+        /// Roll, pitch, yaw, rad.
+        rpy: [f64; 3],
+        /// Unit axis.
+        axis: [f64; 3],
+    },
 }
 
-/// One row of a DH table with numbers: the joint variable is added to `theta` (revolute)
-/// or `d` (prismatic).
+/// One joint's placement with numbers: the joint variable is added to `theta` (revolute)
+/// or `d` (prismatic) of a DH row, or turns/slides a frame about/along its axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DhRow {
-    /// Link length, m.
-    pub a: f64,
-    /// Link twist, rad.
-    pub alpha: f64,
-    /// Link offset, m.
-    pub d: f64,
-    /// Joint angle offset, rad.
-    pub theta: f64,
+pub struct JointRow {
+    /// Where the joint sits.
+    pub mount: Mount,
     /// Whether the joint is prismatic.
     pub prismatic: bool,
 }
 
 /// Index (into base, o_1, ..., o_N) of the point each joint's axis passes through: in
-/// standard DH joint i moves about z_{i-1} through o_{i-1}, in modified DH about z_i
-/// through o_i.
-pub fn axis_points(dh: Dh, joints: usize) -> Vec<usize> {
-    (0..joints)
-        .map(|j| match dh {
-            Dh::Standard => j,
-            Dh::Modified => j + 1,
+/// standard DH joint i moves about z_{i-1} through o_{i-1}, in modified DH and general
+/// frames about an axis through o_i.
+pub fn axis_points(rows: &[JointRow]) -> Vec<usize> {
+    rows.iter()
+        .enumerate()
+        .map(|(j, row)| match row.mount {
+            Mount::Standard { .. } => j,
+            Mount::Modified { .. } | Mount::Frame { .. } => j + 1,
         })
         .collect()
 }
 
-/// Forward kinematics of a DH table at `q`: the origin of every link frame 1..=N and
-/// every joint's axis direction (unit z of frame i-1 in standard, of frame i in modified
-/// DH), in the base frame.
-pub fn dh_axes(dh: Dh, rows: &[DhRow], q: &[f64]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let rz = |t: f64| {
-        let (s, c) = t.sin_cos();
-        Matrix4::new(
-            c, -s, 0.0, 0.0, s, c, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-        )
+/// Forward kinematics of the joints at `q`: the origin of every link frame 1..=N and
+/// every joint's axis direction (unit z of frame i-1 in standard DH, of frame i in
+/// modified DH, the frame's axis otherwise), in the base frame.
+pub fn joint_axes(rows: &[JointRow], q: &[f64]) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let rot = |axis: Vector3<f64>, t: f64| {
+        Matrix4::from(nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(axis),
+            t,
+        ))
     };
-    let rx = |t: f64| {
-        let (s, c) = t.sin_cos();
-        Matrix4::new(
-            1.0, 0.0, 0.0, 0.0, 0.0, c, -s, 0.0, 0.0, s, c, 0.0, 0.0, 0.0, 0.0, 1.0,
-        )
+    let rz = |t: f64| rot(Vector3::z(), t);
+    let rx = |t: f64| rot(Vector3::x(), t);
+    let ry = |t: f64| rot(Vector3::y(), t);
+    let shift = |v: Vector3<f64>| Matrix4::new_translation(&v);
+    let tz = |d: f64| shift(Vector3::new(0.0, 0.0, d));
+    let tx = |a: f64| shift(Vector3::new(a, 0.0, 0.0));
+    let col = |t: &Matrix4<f64>, u: [f64; 3]| {
+        let v = t.fixed_view::<3, 3>(0, 0) * Vector3::from(u);
+        [v.x, v.y, v.z]
     };
-    let tz = |d: f64| Matrix4::new_translation(&Vector3::new(0.0, 0.0, d));
-    let tx = |a: f64| Matrix4::new_translation(&Vector3::new(a, 0.0, 0.0));
-    let z_of = |t: &Matrix4<f64>| [t[(0, 2)], t[(1, 2)], t[(2, 2)]];
     let mut t = Matrix4::<f64>::identity();
     let mut origins = Vec::with_capacity(rows.len());
     let mut axes = Vec::with_capacity(rows.len());
     for (row, &qi) in rows.iter().zip(q) {
-        let (theta, d) = if row.prismatic {
-            (row.theta, row.d + qi)
-        } else {
-            (row.theta + qi, row.d)
-        };
-        match dh {
-            Dh::Standard => {
-                axes.push(z_of(&t));
-                t = t * rz(theta) * tz(d) * tx(row.a) * rx(row.alpha);
+        let moved = |theta: f64, d: f64| {
+            if row.prismatic {
+                (theta, d + qi)
+            } else {
+                (theta + qi, d)
             }
-            Dh::Modified => {
-                t = t * rx(row.alpha) * tx(row.a) * rz(theta) * tz(d);
-                axes.push(z_of(&t));
+        };
+        match row.mount {
+            Mount::Standard { a, alpha, d, theta } => {
+                let (theta, d) = moved(theta, d);
+                axes.push(col(&t, [0.0, 0.0, 1.0]));
+                t = t * rz(theta) * tz(d) * tx(a) * rx(alpha);
+            }
+            Mount::Modified { a, alpha, d, theta } => {
+                let (theta, d) = moved(theta, d);
+                t = t * rx(alpha) * tx(a) * rz(theta) * tz(d);
+                axes.push(col(&t, [0.0, 0.0, 1.0]));
+            }
+            Mount::Frame { xyz, rpy, axis } => {
+                t = t * shift(Vector3::from(xyz)) * rz(rpy[2]) * ry(rpy[1]) * rx(rpy[0]);
+                let u = Vector3::from(axis);
+                t *= if row.prismatic {
+                    shift(u * qi)
+                } else {
+                    rot(u, qi)
+                };
+                axes.push(col(&t, axis));
             }
         }
         origins.push([t[(0, 3)], t[(1, 3)], t[(2, 3)]]);
@@ -775,47 +814,84 @@ mod tests {
     }
 
     #[test]
-    fn dh_axes_follow_both_conventions() {
+    fn joint_axes_follow_both_conventions_and_frames() {
         // Planar 2R in standard DH: both axes along z, through the base and o_1.
-        let row = |a: f64, alpha: f64| DhRow {
-            a,
-            alpha,
-            d: 0.0,
-            theta: 0.0,
+        let std_row = |a: f64, alpha: f64| JointRow {
+            mount: Mount::Standard {
+                a,
+                alpha,
+                d: 0.0,
+                theta: 0.0,
+            },
             prismatic: false,
         };
-        let (o, z) = dh_axes(Dh::Standard, &[row(0.5, 0.0), row(0.4, 0.0)], &[0.0, 1.0]);
+        let mod_row = |a: f64, alpha: f64| JointRow {
+            mount: Mount::Modified {
+                a,
+                alpha,
+                d: 0.0,
+                theta: 0.0,
+            },
+            prismatic: false,
+        };
+        let rows = [std_row(0.5, 0.0), std_row(0.4, 0.0)];
+        let (o, z) = joint_axes(&rows, &[0.0, 1.0]);
         assert!((o[0][0] - 0.5).abs() < 1e-12 && o[0][1].abs() < 1e-12);
         assert!((o[1][0] - (0.5 + 0.4 * 1f64.cos())).abs() < 1e-12);
         assert!((o[1][1] - 0.4 * 1f64.sin()).abs() < 1e-12);
         assert_eq!(z, [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]);
-        assert_eq!(axis_points(Dh::Standard, 2), [0, 1]);
+        assert_eq!(axis_points(&rows), [0, 1]);
         // Standard: a twist of pi/2 on joint 1 tilts joint 2's axis (z_1) to -y.
-        let (_, z) = dh_axes(
-            Dh::Standard,
-            &[row(0.0, std::f64::consts::FRAC_PI_2), row(0.3, 0.0)],
+        let (_, z) = joint_axes(
+            &[std_row(0.0, std::f64::consts::FRAC_PI_2), std_row(0.3, 0.0)],
             &[0.0, 0.0],
         );
         assert!((z[1][1] + 1.0).abs() < 1e-12, "{z:?}");
         // Modified: the twist of row 2 acts before joint 2, whose axis is z_2 = -y.
-        let (o, z) = dh_axes(
-            Dh::Modified,
-            &[row(0.0, 0.0), row(0.0, -std::f64::consts::FRAC_PI_2)],
-            &[0.0, 0.3],
-        );
+        let rows = [
+            mod_row(0.0, 0.0),
+            mod_row(0.0, -std::f64::consts::FRAC_PI_2),
+        ];
+        let (o, z) = joint_axes(&rows, &[0.0, 0.3]);
         assert!((z[1][1] - 1.0).abs() < 1e-12, "{z:?}");
-        assert_eq!(z[0], [0.0, 0.0, 1.0]);
+        assert!((z[0][2] - 1.0).abs() < 1e-12 && z[0][0].abs() < 1e-12);
         assert!(o[1].iter().all(|x| x.abs() < 1e-12));
-        assert_eq!(axis_points(Dh::Modified, 2), [1, 2]);
+        assert_eq!(axis_points(&rows), [1, 2]);
         // A prismatic joint moves its frame along its axis.
-        let slide = DhRow {
-            a: 0.0,
-            alpha: 0.0,
-            d: 0.1,
-            theta: 0.0,
+        let slide = JointRow {
+            mount: Mount::Standard {
+                a: 0.0,
+                alpha: 0.0,
+                d: 0.1,
+                theta: 0.0,
+            },
             prismatic: true,
         };
-        let (o, _) = dh_axes(Dh::Standard, &[slide], &[0.2]);
+        let (o, _) = joint_axes(&[slide], &[0.2]);
         assert!((o[0][2] - 0.3).abs() < 1e-12);
+        // A frame: origin 1 m up, rolled by pi/2, turning about its y axis, which the roll
+        // has laid along base z; the next frame sits 0.5 m along its x.
+        let frame = |xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3]| JointRow {
+            mount: Mount::Frame { xyz, rpy, axis },
+            prismatic: false,
+        };
+        let rows = [
+            frame(
+                [0.0, 0.0, 1.0],
+                [std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ),
+            frame([0.5, 0.0, 0.0], [0.0; 3], [1.0, 0.0, 0.0]),
+        ];
+        let (o, z) = joint_axes(&rows, &[std::f64::consts::FRAC_PI_2, 0.0]);
+        assert!((z[0][2] - 1.0).abs() < 1e-12, "{z:?}");
+        assert!((o[0][2] - 1.0).abs() < 1e-12, "{o:?}");
+        // Turned by pi/2 about base z, frame 1's x points along base y.
+        assert!(
+            (o[1][1] - 0.5).abs() < 1e-12 && (o[1][2] - 1.0).abs() < 1e-12,
+            "{o:?}"
+        );
+        assert!((z[1][1] - 1.0).abs() < 1e-12, "{z:?}");
+        assert_eq!(axis_points(&rows), [1, 2]);
     }
 }

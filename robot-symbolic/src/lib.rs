@@ -15,6 +15,7 @@
 pub mod codegen;
 pub mod derive;
 pub mod expr;
+pub mod lowering;
 pub mod model;
 pub mod rational;
 pub mod report;
@@ -22,5 +23,6 @@ pub mod symbols;
 
 pub use derive::{Equations, Method};
 pub use expr::{Expr, Notation, Printer};
+pub use lowering::ParamMode;
 pub use rational::Rat;
-pub use symbols::{ParamMode, Symbols};
+pub use symbols::Symbols;

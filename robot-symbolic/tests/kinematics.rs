@@ -121,6 +121,7 @@ fn repository_models() {
         "examples/models/puma560.toml",
         "examples/models/panda.toml",
         "robot-symbolic/tests/fixtures/mixed.toml",
+        "robot-symbolic/tests/fixtures/frames.toml",
         "examples/models/chain12.toml",
     ] {
         let path = format!("{}/../{f}", env!("CARGO_MANIFEST_DIR"));
@@ -132,7 +133,7 @@ fn repository_models() {
 #[test]
 fn random_arms_with_prismatic_joints_in_both_conventions() {
     for n in 1..=9 {
-        for dh in ["standard", "modified"] {
+        for dh in ["standard", "modified", "none", "mixed"] {
             let toml = random_arm_toml(500 + n as u64, n, dh, true);
             let model = Model::parse(&toml, "random.toml").unwrap().model;
             check(&format!("{n} joints, {dh}"), &model, 77);

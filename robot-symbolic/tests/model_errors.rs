@@ -351,7 +351,7 @@ mass = "m1"
         src,
         2,
         6,
-        "unknown DH convention `craig`; expected `standard` or `modified`",
+        "unknown DH convention `craig`; expected `standard`, `modified` or `none`",
     );
 }
 
@@ -642,7 +642,7 @@ inertia = [[0.15e-3, 0, 0], [0, 0.15e-3, 0], [0, 0, 0.04e-3]]
     );
     assert!(text.contains("puma560.toml:12:11: warning:"), "{text}");
     assert_eq!(
-        loaded.model.joints[0].alpha,
+        loaded.model.joints[0].dh_row().expect("a DH row").alpha,
         PExpr::Div(Box::new(PExpr::Pi), Box::new(PExpr::Num("2".to_owned())))
     );
     assert_eq!(
@@ -720,7 +720,9 @@ mass = "m1"
         Err("unknown parameter `m9`; the model has: g, m1, k".to_owned())
     );
     let lookup = model.parameter_values();
-    let a = model.joints[0].a.eval(&lookup).unwrap_or(f64::NAN);
+    let a = model.joints[0]
+        .dh_row()
+        .map_or(f64::NAN, |row| row.a.eval(&lookup).unwrap_or(f64::NAN));
     assert!((a - 2.25e-6).abs() < 1e-18, "{a}");
 }
 
@@ -751,6 +753,7 @@ mass = 1
         .model
         .joints
         .remove(0);
+    let j = j.dh_row().expect("a DH row");
     assert_eq!(j.a, PExpr::Num("0.001".to_owned()));
     assert_eq!(j.alpha, PExpr::Neg(Box::new(PExpr::Num("2".to_owned()))));
     assert_eq!(j.d, PExpr::Num("16".to_owned()));

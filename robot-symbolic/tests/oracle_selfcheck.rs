@@ -112,12 +112,13 @@ fn random_models_are_valid_varied_and_deterministic() {
                         joints += n;
                     }
                     for j in &model.joints {
-                        let key = match j.alpha.to_string().as_str() {
+                        let row = j.dh_row().expect("random arms are DH tables");
+                        let key = match row.alpha.to_string().as_str() {
                             s @ ("0" | "pi/2" | "-pi/2" | "pi" | "tw") => s.to_owned(),
                             _ => "other".to_owned(),
                         };
                         *alphas.entry(key).or_insert(0) += 1;
-                        zero_a += usize::from(j.a.is_zero_literal());
+                        zero_a += usize::from(row.a.is_zero_literal());
                     }
                     *gravities
                         .entry(format!("{:?}", model.gravity))

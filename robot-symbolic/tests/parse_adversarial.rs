@@ -3,8 +3,8 @@
 //! overflow or quadratic time; and what they accept lowers without recursing too deep.
 
 use proptest::prelude::*;
+use robot_symbolic::lowering::lower_model;
 use robot_symbolic::model::{MAX_TREE_DEPTH, Model, PExpr};
-use robot_symbolic::symbols::lower_model;
 use robot_symbolic::{Expr, ParamMode};
 use std::time::{Duration, Instant};
 
@@ -29,7 +29,9 @@ fn exercise(text: &str) -> Duration {
 }
 
 fn loaded_symbols(model: &Model) -> robot_symbolic::Symbols {
-    lower_model(model, &ParamMode::Symbolic).expect("lowers").0
+    lower_model(model, &ParamMode::Symbolic)
+        .expect("lowers")
+        .symbols
 }
 
 fn toml_string(text: &str) -> String {

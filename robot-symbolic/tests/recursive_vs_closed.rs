@@ -34,12 +34,13 @@ fn eval(p: &Program, params: &[f64], q: &[f64], qd: &[f64], u: &[f64]) -> Vec<f6
 }
 
 fn check(path: &str, mode: ParamMode, states: usize) {
-    let model = load(path);
+    check_model(path, &load(path), mode, states);
+}
+
+fn check_model(path: &str, model: &Model, mode: ParamMode, states: usize) {
     let n = model.joints.len();
-    let rec = choose(&model, &mode, Strategy::Recursive).unwrap().programs;
-    let cf = choose(&model, &mode, Strategy::ClosedForm)
-        .unwrap()
-        .programs;
+    let rec = choose(model, &mode, Strategy::Recursive).unwrap().programs;
+    let cf = choose(model, &mode, Strategy::ClosedForm).unwrap().programs;
     let params: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     // (name, state, recursive outputs, closed-form outputs)
@@ -64,10 +65,14 @@ fn check(path: &str, mode: ParamMode, states: usize) {
         let s = scale.entry(name).or_insert(1e-300);
         *s = b.iter().fold(*s, |m, x| m.max(x.abs()));
     }
+    // A function that is zero exactly but whose terms cancel only numerically (constant
+    // angles of general frames are evaluated in floating point) is compared at a thousandth
+    // of the arm's largest function instead of its own vanishing size.
+    let floor = 1e-3 * scale.values().copied().fold(0.0, f64::max);
     let mut worst = 0.0_f64;
     for (name, state, a, b) in &results {
         for (k, (x, y)) in a.iter().zip(b).enumerate() {
-            let rel = (x - y).abs() / scale[name];
+            let rel = (x - y).abs() / scale[name].max(floor);
             worst = worst.max(rel);
             assert!(
                 rel <= 1e-12,
@@ -96,5 +101,24 @@ fn recursive_equals_closed_form_with_parameters() {
 fn recursive_equals_closed_form_folded() {
     for m in MODELS {
         check(m, ParamMode::Folded(HashMap::new()), 1000);
+    }
+}
+
+#[path = "oracle/random_arm.rs"]
+mod random_arm;
+
+#[test]
+fn recursive_equals_closed_form_on_random_framed_arms() {
+    // General frames (any rpy, any axis) and frames mixed with DH rows, 1 to 3 joints.
+    for n in 1..=3 {
+        for (k, dh) in ["none", "mixed"].into_iter().enumerate() {
+            for seed in 0..4 {
+                let toml =
+                    random_arm::random_arm_toml(300 + seed, n, dh, (seed + k as u64) % 2 == 0);
+                let model = Model::parse(&toml, "random.toml").unwrap().model;
+                let label = format!("random {dh} arm, {n} joints, seed {seed}");
+                check_model(&label, &model, ParamMode::Symbolic, 100);
+            }
+        }
     }
 }

@@ -4,7 +4,7 @@
 
 mod oracle;
 
-use oracle::random_arm::{ArbArm, arb_arm, random_state};
+use oracle::random_arm::{ArbArm, arb_arm, arb_framed_arm, random_state};
 use oracle::{NumArm, rel_err};
 use proptest::prelude::*;
 use robot_symbolic::ParamMode;
@@ -39,20 +39,31 @@ fn flat(m: &[Vec<f64>]) -> Vec<f64> {
 
 fn check_arm(arm: &ArbArm, folded: bool) -> Result<(), TestCaseError> {
     let model = Model::parse(&arm.toml, "random.toml").unwrap().model;
+    check_model(&model, arm, folded, Strategy::Auto)
+}
+
+fn check_model(
+    model: &Model,
+    arm: &ArbArm,
+    folded: bool,
+    strategy: Strategy,
+) -> Result<(), TestCaseError> {
     let n = model.joints.len();
     let mode = if folded {
         ParamMode::Folded(HashMap::new())
     } else {
         ParamMode::Symbolic
     };
-    let choice = choose(&model, &mode, Strategy::Auto).unwrap();
-    prop_assert!(choice.closed_form.is_empty(), "large arms are recursive");
+    let choice = choose(model, &mode, strategy).unwrap();
+    if strategy == Strategy::Auto && n > 6 {
+        prop_assert!(choice.closed_form.is_empty(), "large arms are recursive");
+    }
     let tapes = Tapes {
         ps: &choice.programs,
         params: model.parameter_map(),
     };
     let ps = tapes.ps;
-    let num = NumArm::from_model(&model, &HashMap::new());
+    let num = NumArm::from_model(model, &HashMap::new());
     for k in 0..3 {
         let (q, qd, qdd) = random_state(arm.seed.wrapping_add(k), n);
         let m = tapes.run(&ps.mass_matrix, &q, &qd, &[]);
@@ -62,16 +73,22 @@ fn check_arm(arm: &ArbArm, folded: bool) -> Result<(), TestCaseError> {
             rel_err(&m, &flat(&num.mass_matrix(&q)), 1e-12) < tol,
             "M {what}"
         );
+        // Terms that vanish exactly (V and C of a single joint, g along its axis) are
+        // compared at a thousandth of the arm's inertia scale: the oracle's rounding there
+        // is 1e-17, not zero.
+        let floor = (1e-3 * oracle::max_abs(&m)).max(1e-9);
         let v = tapes.run(&ps.other_effects, &q, &qd, &[]);
+        let v_ref = num.other_effects(&q, &qd);
         prop_assert!(
-            rel_err(&v, &num.other_effects(&q, &qd), 1e-9) < tol,
-            "V {what}"
+            rel_err(&v, &v_ref, floor) < tol,
+            "V {what}: {v:?} vs the oracle's {v_ref:?}\n{}",
+            arm.toml
         );
         let g = tapes.run(&ps.gravity, &q, &qd, &[]);
-        prop_assert!(rel_err(&g, &num.gravity(&q), 1e-9) < tol, "g {what}");
+        prop_assert!(rel_err(&g, &num.gravity(&q), floor) < tol, "g {what}");
         let c = tapes.run(&ps.coriolis_matrix, &q, &qd, &[]);
         let c_ref = num.coriolis_matrix(&q, &qd);
-        prop_assert!(rel_err(&c, &flat(&c_ref), 1e-9) < tol, "C {what}");
+        prop_assert!(rel_err(&c, &flat(&c_ref), floor) < tol, "C {what}");
         let tau = tapes.run(&ps.inverse_dynamics, &q, &qd, &qdd);
         let tau_ref = num.inverse_dynamics(&q, &qd, &qdd);
         prop_assert!(rel_err(&tau, &tau_ref, 1e-9) < tol, "id {what}");
@@ -149,6 +166,12 @@ proptest! {
     fn large_random_arms_match_the_oracle(arm in arb_arm(7..=20), folded in any::<bool>()) {
         check_arm(&arm, folded)?;
     }
+
+    #[test]
+    fn random_framed_arms_match_the_oracle(arm in arb_framed_arm(1..=14), folded in any::<bool>()) {
+        let model = Model::parse(&arm.toml, "random.toml").unwrap().model;
+        check_model(&model, &arm, folded, Strategy::Recursive)?;
+    }
 }
 
 #[test]
@@ -179,4 +202,24 @@ fn every_size_from_7_to_20_both_conventions() {
     };
     assert_eq!(kind(7), "mdiag1");
     assert_eq!(kind(20), "dscale1");
+}
+
+#[test]
+fn the_frames_fixture_matches_the_oracle() {
+    // Axes along x, y and -z and a tilted one, exact, snapped and general rpy angles, a
+    // prismatic joint along a tilted axis and a DH row between frames.
+    let path = format!("{}/tests/fixtures/frames.toml", env!("CARGO_MANIFEST_DIR"));
+    let model = Model::load(std::path::Path::new(&path)).unwrap().model;
+    for (seed, folded) in [(1, false), (2, true)] {
+        let arm = ArbArm {
+            toml: String::new(),
+            n: model.joints.len(),
+            dh: "frames.toml",
+            prismatic: true,
+            seed,
+        };
+        for strategy in [Strategy::Recursive, Strategy::Auto] {
+            check_model(&model, &arm, folded, strategy).unwrap();
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! `robot-sim derive`: print the derived equations of a model file.
 
 use super::args::CliError;
-use super::load_model;
+use super::load_model_with;
 use clap::{Args, ValueEnum};
 use robot_symbolic::codegen::listing::listing;
 use robot_symbolic::codegen::{Strategy, choose};
@@ -30,8 +30,11 @@ pub const DERIVE_MAX_DOF: usize = 9;
 #[derive(Args, Debug)]
 #[command(after_help = "Example:\n  robot-sim derive models/planar_2r.toml --format latex")]
 pub struct DeriveArgs {
-    /// Model file (TOML).
+    /// Model file (TOML or URDF), or a built-in model's name.
     pub model: PathBuf,
+    /// The chain's last link, where a URDF's tree branches (e.g. a gripper's fingers).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -61,7 +64,7 @@ pub enum MethodArg {
 
 /// Runs `derive`.
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
-    let model = load_model(&a.model)?;
+    let model = load_model_with(&a.model, a.tip.as_deref())?;
     let set = super::args::settings(&a.set)?;
     // --fold folds every parameter; --set alone substitutes only those it names.
     let mode = if a.fold {

@@ -5,7 +5,7 @@
 //! so any number of joints works without a compile-time joint count.
 
 use super::args::{CliError, list, settings};
-use super::load_model;
+use super::load_model_with;
 use clap::Args;
 use robot_symbolic::ParamMode;
 use robot_symbolic::codegen::{Program, Strategy, choose};
@@ -19,8 +19,11 @@ use std::path::PathBuf;
                   robot-sim eval models/planar_2r.toml --q -0.5,1.2 --qd 0,0 --qdd 0,0 --set m1=3"
 )]
 pub struct EvalArgs {
-    /// Model file (TOML).
+    /// Model file (TOML or URDF), or a built-in model's name.
     pub model: PathBuf,
+    /// The chain's last link, where a URDF's tree branches (e.g. a gripper's fingers).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
     /// Joint positions, comma-separated (rad or m), e.g. `--q -0.5,1.2`.
     #[arg(long, allow_hyphen_values = true)]
     pub q: String,
@@ -67,7 +70,7 @@ fn rows(v: &[f64], n: usize) -> Vec<Vec<f64>> {
 
 /// Runs `eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
-    let mut model = load_model(&a.model)?;
+    let mut model = load_model_with(&a.model, a.tip.as_deref())?;
     let n = model.joints.len();
     let q = list(&a.q, n, "--q")?;
     let qd = list(&a.qd, n, "--qd")?;

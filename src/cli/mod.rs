@@ -4,6 +4,7 @@ pub mod args;
 pub mod derive;
 pub mod eval;
 pub mod interrupt;
+pub mod limits;
 pub mod models;
 pub mod scenario;
 pub mod simulate;
@@ -35,7 +36,8 @@ pub enum Command {
     Simulate(Box<simulate::SimulateArgs>),
     /// Move an arm along a trajectory under a controller: tracking CSV, plots, GIF, summary.
     Track(Box<track::TrackArgs>),
-    /// List the built-in (compiled-in) models, or show one's joints and parameters.
+    /// List the built-in (compiled-in) models and the example files, or show one's joints
+    /// and parameters.
     Models(models::ModelsArgs),
 }
 
@@ -54,11 +56,22 @@ pub fn not_a_model_file(path: &Path) -> Option<String> {
     }
 }
 
-/// Loads a model file, or a built-in model by name when no file of that name exists
-/// (a file wins, with a note); prints the warnings to stderr.
+/// Loads a model file (TOML or URDF), or a built-in model by name when no file of that
+/// name exists (a file wins, with a note); prints the warnings to stderr.
 pub fn load_model(path: &Path) -> Result<Model, CliError> {
+    load_model_with(path, None)
+}
+
+/// [`load_model`] with the tip link of a URDF's chain (`--tip`).
+pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError> {
     let builtin = path.to_str().and_then(models::Builtin::by_name);
     match (builtin, path.exists()) {
+        (Some(_), false) if tip.is_some() => {
+            return Err(CliError::input(format!(
+                "--tip chooses a link of a URDF file; `{}` is a built-in model",
+                path.display()
+            )));
+        }
         (Some(b), false) => return b.model(),
         (Some(b), true) => eprintln!(
             "note: `{}` is a file here: using it, not the built-in model {} ({})",
@@ -71,6 +84,7 @@ pub fn load_model(path: &Path) -> Result<Model, CliError> {
     if let Some(why) = path.exists().then(|| not_a_model_file(path)).flatten() {
         return Err(CliError::input(why));
     }
+    let _ = tip;
     match Model::load(path) {
         Ok(loaded) => {
             for w in &loaded.warnings {

@@ -36,6 +36,84 @@ pub const BUILTINS: [Builtin; 2] = [
     },
 ];
 
+/// A model file shipped in the repository's `examples/` (embedded, so that `models` lists
+/// them from anywhere; run them by path).
+#[derive(Debug, Clone, Copy)]
+pub struct Example {
+    /// The file, relative to the repository root.
+    pub file: &'static str,
+    /// Its text.
+    pub source: &'static str,
+    /// The `--tip` it needs, where a URDF's tree branches.
+    pub tip: Option<&'static str>,
+}
+
+/// The example model files: DH tables and real robots' URDF files.
+pub const EXAMPLES: [Example; 8] = [
+    Example {
+        file: "examples/models/puma560.toml",
+        source: include_str!("../../examples/models/puma560.toml"),
+        tip: None,
+    },
+    Example {
+        file: "examples/models/panda.toml",
+        source: include_str!("../../examples/models/panda.toml"),
+        tip: None,
+    },
+    Example {
+        file: "examples/models/chain12.toml",
+        source: include_str!("../../examples/models/chain12.toml"),
+        tip: None,
+    },
+    Example {
+        file: "examples/models/chain20.toml",
+        source: include_str!("../../examples/models/chain20.toml"),
+        tip: None,
+    },
+    Example {
+        file: "examples/urdf/ur5_robot.urdf",
+        source: include_str!("../../examples/urdf/ur5_robot.urdf"),
+        tip: None,
+    },
+    Example {
+        file: "examples/urdf/panda.urdf",
+        source: include_str!("../../examples/urdf/panda.urdf"),
+        tip: Some("panda_hand"),
+    },
+    Example {
+        file: "examples/urdf/xarm7.urdf",
+        source: include_str!("../../examples/urdf/xarm7.urdf"),
+        tip: None,
+    },
+    Example {
+        file: "examples/urdf/double_pendulum.urdf",
+        source: include_str!("../../examples/urdf/double_pendulum.urdf"),
+        tip: None,
+    },
+];
+
+impl Example {
+    /// The parsed model.
+    pub fn model(&self) -> Result<Model, CliError> {
+        let loaded = if self.file.ends_with(".urdf") {
+            Model::parse(self.source, self.file)
+        } else {
+            Model::parse(self.source, self.file)
+        };
+        loaded
+            .map(|l| l.model)
+            .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))
+    }
+
+    /// How to run it.
+    pub fn command(&self) -> String {
+        match self.tip {
+            Some(t) => format!("{} --tip {t}", self.file),
+            None => self.file.to_owned(),
+        }
+    }
+}
+
 impl Builtin {
     /// The built-in model of that name.
     pub fn by_name(name: &str) -> Option<&'static Builtin> {
@@ -86,6 +164,11 @@ pub struct ModelsArgs {
     pub json: bool,
 }
 
+/// The example files with their models.
+fn examples() -> Result<Vec<(&'static Example, Model)>, CliError> {
+    EXAMPLES.iter().map(|e| Ok((e, e.model()?))).collect()
+}
+
 /// Runs `models`.
 pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
     let chosen: Vec<&Builtin> = match &a.name {
@@ -102,13 +185,14 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
         rows.push((*b, b.model()?));
     }
     if a.json {
-        let list: Vec<_> = rows
+        let mut list: Vec<_> = rows
             .iter()
             .map(|(b, m)| {
                 json!({
                     "name": b.name,
                     "joints": b.dof,
                     "file": b.file,
+                    "builtin": true,
                     "description": m.description,
                     "joint_names": m.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
                     "parameters": m.parameters.iter().map(|p| json!({
@@ -117,6 +201,19 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
                 })
             })
             .collect();
+        if a.name.is_none() {
+            for (e, m) in examples()? {
+                list.push(json!({
+                    "name": m.name,
+                    "joints": m.joints.len(),
+                    "file": e.file,
+                    "tip": e.tip,
+                    "builtin": false,
+                    "description": m.description,
+                    "joint_names": m.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+                }));
+            }
+        }
         let text =
             serde_json::to_string_pretty(&list).map_err(|e| CliError::input(e.to_string()))?;
         say!("{text}");
@@ -139,6 +236,20 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
         for (b, m) in &rows {
             let d = m.description.as_deref().unwrap_or("");
             say!("{:w$}  {:>6}  {:wf$}  {d}", b.name, b.dof, b.file);
+        }
+        say!("");
+        say!(
+            "example files (run by path, e.g. `robot-sim simulate examples/urdf/ur5_robot.urdf`):"
+        );
+        let examples = examples()?;
+        let we = examples
+            .iter()
+            .map(|(e, _)| e.command().len())
+            .max()
+            .unwrap_or(4);
+        say!("  {:we$}  joints  name", "file");
+        for (e, m) in &examples {
+            say!("  {:we$}  {:>6}  {}", e.command(), m.joints.len(), m.name);
         }
         return Ok(());
     }

@@ -24,7 +24,7 @@ use robot_sim::{
     Dynamics, ExprTorque, FrictionModel, IntegratorKind, SimConfig, TorqueInput, Trajectory, plot,
     simulate,
 };
-use robot_symbolic::model::{DhConvention, JointKind, Model};
+use robot_symbolic::model::{DhConvention, JointKind, Model, PExpr, Placement};
 use serde_json::{Value, json};
 use std::cell::{Cell, RefCell};
 use std::io::IsTerminal;
@@ -72,9 +72,12 @@ Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing wri
 #[derive(Args, Debug)]
 #[command(after_help = AFTER_HELP)]
 pub struct SimulateArgs {
-    /// Model: a built-in name (see `robot-sim models`) or a model file (TOML). Default: the
+    /// Model: a built-in name (see `robot-sim models`) or a model file (TOML or URDF). Default: the
     /// scenario's model, else planar_2r.
     pub model: Option<String>,
+    /// The chain's last link, where a URDF's tree branches (e.g. a gripper's fingers).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
     /// Scenario file (TOML) holding the settings below; flags given too override it.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -239,6 +242,7 @@ pub(super) fn joint_values(
 /// when the scenario names it).
 pub(super) fn resolve_model(
     model: &Option<String>,
+    tip: Option<&str>,
     scen: &Scenario,
 ) -> Result<(Model, String, Option<&'static Builtin>), CliError> {
     let (spec, at, base) = match (model, &scen.model) {
@@ -270,13 +274,15 @@ pub(super) fn resolve_model(
     if let Some(why) = super::not_a_model_file(&path) {
         return Err(CliError::input(format!("{at}: {why}")));
     }
-    let text = std::fs::read_to_string(&path)
+    let text = std::fs::read(&path)
         .map_err(|e| CliError::input(format!("{at}: cannot read model file `{shown}`: {e}")))?;
-    let loaded = Model::parse(&text, &shown)
+    let _ = tip;
+    let loaded = Model::parse(&String::from_utf8_lossy(&text), &shown)
         .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))?;
     for w in &loaded.warnings {
         eprintln!("{}", w.report());
     }
+    let text = String::from_utf8_lossy(&text);
     Ok((loaded.model, shown, Builtin::by_source(&text)))
 }
 
@@ -293,7 +299,7 @@ fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
             scen.path.display()
         )));
     }
-    let (mut model, model_file, compiled) = resolve_model(&a.model, &scen)?;
+    let (mut model, model_file, compiled) = resolve_model(&a.model, a.tip.as_deref(), &scen)?;
     let compiled = compiled.filter(|_| !a.derive_at_runtime);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {
@@ -463,15 +469,7 @@ struct WithArm<'a, const N: usize, D> {
 
 impl<const N: usize, D: Dynamics<N>> TorqueInput<N> for WithArm<'_, N, D> {
     #[inline]
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        match self.torque {
-            Torque::Constant(c) => *c,
-            Torque::Expr(e) => e.with_arm(self.arm).torque(t, q, qd),
-        }
-    }
-
-    #[inline]
-    fn try_torque(
+    fn torque(
         &self,
         t: f64,
         q: &SVector<f64, N>,
@@ -479,7 +477,7 @@ impl<const N: usize, D: Dynamics<N>> TorqueInput<N> for WithArm<'_, N, D> {
     ) -> Result<SVector<f64, N>, robot_sim::input::InputError> {
         match self.torque {
             Torque::Constant(c) => Ok(*c),
-            Torque::Expr(e) => e.with_arm(self.arm).try_torque(t, q, qd),
+            Torque::Expr(e) => e.with_arm(self.arm).torque(t, q, qd),
         }
     }
 }
@@ -698,13 +696,7 @@ pub(super) struct Reporting<'a, I> {
 
 impl<const N: usize, I: TorqueInput<N>> TorqueInput<N> for Reporting<'_, I> {
     #[inline]
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.progress.at(t);
-        self.inner.torque(t, q, qd)
-    }
-
-    #[inline]
-    fn try_torque(
+    fn torque(
         &self,
         t: f64,
         q: &SVector<f64, N>,
@@ -719,7 +711,7 @@ impl<const N: usize, I: TorqueInput<N>> TorqueInput<N> for Reporting<'_, I> {
                 value: f64::NAN,
             });
         }
-        self.inner.try_torque(t, q, qd)
+        self.inner.torque(t, q, qd)
     }
 }
 
@@ -859,27 +851,44 @@ fn gif_view(a: &SimulateArgs) -> Result<Option<View>, CliError> {
         .map_err(|e| CliError::input(format!("--view: {e}")))
 }
 
-/// The model's DH table in numbers (`None` if an entry does not evaluate).
-fn dh_table(model: &Model) -> Option<(html::Dh, Vec<html::DhRow>)> {
+/// The model's joint placements in numbers (`None` if an entry does not evaluate).
+fn joint_rows(model: &Model) -> Option<Vec<html::JointRow>> {
     let values = model.parameter_values();
-    let rows = model
+    let ev = |e: &PExpr| e.eval(&values).ok();
+    let ev3 = |v: &[PExpr; 3]| Some([ev(&v[0])?, ev(&v[1])?, ev(&v[2])?]);
+    model
         .joints
         .iter()
         .map(|j| {
-            Some(html::DhRow {
-                a: j.a.eval(&values).ok()?,
-                alpha: j.alpha.eval(&values).ok()?,
-                d: j.d.eval(&values).ok()?,
-                theta: j.theta.eval(&values).ok()?,
+            let mount = match (&j.placement, model.dh) {
+                (Placement::Dh(row), Some(conv)) => {
+                    let (a, alpha, d, theta) =
+                        (ev(&row.a)?, ev(&row.alpha)?, ev(&row.d)?, ev(&row.theta)?);
+                    match conv {
+                        DhConvention::Standard => html::Mount::Standard { a, alpha, d, theta },
+                        DhConvention::Modified => html::Mount::Modified { a, alpha, d, theta },
+                    }
+                }
+                (Placement::Dh(_), None) => return None,
+                (Placement::Frame(f), _) => {
+                    let axis = ev3(&f.axis)?;
+                    let norm = axis.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    if !(norm.is_finite() && norm > 0.0) {
+                        return None;
+                    }
+                    html::Mount::Frame {
+                        xyz: ev3(&f.xyz)?,
+                        rpy: ev3(&f.rpy)?,
+                        axis: axis.map(|x| x / norm),
+                    }
+                }
+            };
+            Some(html::JointRow {
+                mount,
                 prismatic: j.kind == JointKind::Prismatic,
             })
         })
-        .collect::<Option<Vec<_>>>()?;
-    let conv = match model.dh {
-        DhConvention::Standard => html::Dh::Standard,
-        DhConvention::Modified => html::Dh::Modified,
-    };
-    Some((conv, rows))
+        .collect()
 }
 
 /// What [`write_page`] wrote.
@@ -899,13 +908,16 @@ pub(super) fn write_page<const N: usize, D: Dynamics<N>>(
     (title, sub): (&str, &str),
     desired: Option<&dyn Fn(f64) -> [f64; 3]>,
 ) -> Result<Page, CliError> {
-    let dh = dh_table(model);
-    let frames = html::Frames::of_run(arm, traj, dh.as_ref().map(|(c, r)| (*c, r.as_slice())));
-    let conv = dh.as_ref().map_or(html::Dh::Standard, |d| d.0);
+    let rows = joint_rows(model);
+    let frames = html::Frames::of_run(arm, traj, rows.as_deref());
+    let axis_at = match &rows {
+        Some(rows) => html::axis_points(rows),
+        None => (0..model.joints.len()).collect(),
+    };
     let joints: Vec<html::JointInfo> = model
         .joints
         .iter()
-        .zip(html::axis_points(conv, model.joints.len()))
+        .zip(axis_at)
         .map(|(j, axis_at)| html::JointInfo {
             name: j.name.clone(),
             prismatic: j.kind == JointKind::Prismatic,
@@ -1141,6 +1153,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
         .iter()
         .map(|x| (x.name.clone(), json!(x.value)))
         .collect();
+    let violations = super::limits::check(&p.model, &traj, dof);
     let summary = json!({
         "model": name,
         "model_file": p.model_file,
@@ -1187,6 +1200,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
             }),
             None => json!({ "at_rest": false, "tolerance": p.rest_tol, "min_span": REST_SPAN }),
         },
+        "limits": super::limits::to_json(&p.model, dof, &violations),
         "gif": gif_info,
         "html": html_info,
         "outputs": written.iter().map(|w| w.split(' ').next().unwrap_or(w)).chain(["summary.json"]).collect::<Vec<_>>(),
@@ -1226,6 +1240,9 @@ fn execute<const N: usize, D: Dynamics<N>>(
         balance.input_work,
         balance.friction_loss
     );
+    for line in super::limits::lines(&violations) {
+        say!("{line}");
+    }
     match &rest {
         Some(r)
             if r.max_speed > 1e-6

@@ -76,9 +76,12 @@ Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing wri
 #[derive(Args, Debug)]
 #[command(after_help = AFTER_HELP)]
 pub struct TrackArgs {
-    /// Model: a built-in name (see `robot-sim models`) or a model file (TOML). Default: the
-    /// scenario's model, else planar_2r.
+    /// Model: a built-in name (see `robot-sim models`) or a model file (TOML or URDF).
+    /// Default: the scenario's model, else planar_2r.
     pub model: Option<String>,
+    /// The chain's last link, where a URDF's tree branches (e.g. a gripper's fingers).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
     /// Scenario file (TOML) holding the settings below; flags given too override it.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
@@ -253,7 +256,7 @@ fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         Some(p) => scenario::load(p)?,
         None => Scenario::default(),
     };
-    let (mut model, model_file, compiled) = resolve_model(&a.model, &scen)?;
+    let (mut model, model_file, compiled) = resolve_model(&a.model, a.tip.as_deref(), &scen)?;
     let compiled = compiled.filter(|_| !a.derive_at_runtime);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {

@@ -7,8 +7,9 @@ use super::recursive::kinematics::KinematicsPrograms;
 use super::rust::{Body, emit, float, ident as rust_ident};
 use super::select::{Strategy, choose};
 use super::{Program, Programs};
+use crate::lowering::ParamMode;
 use crate::model::Model;
-use crate::symbols::{LowerError, ParamMode};
+use crate::symbols::LowerError;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -119,6 +120,9 @@ fn kinematics_impl(ident: &Ident, k: &KinematicsPrograms, n: usize) -> TokenStre
         let (r, p) = (&o[..9], &o[9..]);
         quote!((::robot_sim::nalgebra::Matrix3::new(#(#r),*), ::robot_sim::nalgebra::Vector3::new(#(#p),*)))
     });
+    let ee = body(&k.end_effector_pose);
+    let (ee_q, ee_stmts) = (&ee.q, &ee.stmts);
+    let (ee_r, ee_p) = (&ee.outputs[..9], &ee.outputs[9..]);
     let j = body(&k.jacobian);
     let (j_q, j_stmts, j_out) = (&j.q, &j.stmts, &j.outputs);
     let jd = body(&k.jacobian_dot_qd);
@@ -133,6 +137,11 @@ fn kinematics_impl(ident: &Ident, k: &KinematicsPrograms, n: usize) -> TokenStre
         impl ::robot_sim::Kinematics<#n_lit> for #ident {
             #[inline]
             fn link_poses(&self, #lp_q: &#sv) -> [(#m3, #v3); #n_lit] { #lp_stmts [#(#poses),*] }
+            #[inline]
+            fn end_effector_pose(&self, #ee_q: &#sv) -> (#m3, #v3) {
+                #ee_stmts
+                (::robot_sim::nalgebra::Matrix3::new(#(#ee_r),*), ::robot_sim::nalgebra::Vector3::new(#(#ee_p),*))
+            }
             #[inline]
             fn jacobian(&self, #j_q: &#sv) -> ::robot_sim::nalgebra::SMatrix<f64, 6, #n_lit> {
                 #j_stmts

@@ -273,8 +273,10 @@ pub fn program_for(eq: &Equations) -> Programs {
             pose.push((format!("r{}{}", r + 1, c + 1), e, None));
         }
     }
-    let last = eq.joint_positions.last().expect("a model has joints");
-    for (a, e) in ["px", "py", "pz"].into_iter().zip(last) {
+    for (a, e) in ["px", "py", "pz"]
+        .into_iter()
+        .zip(&eq.end_effector_position)
+    {
         pose.push((a.to_owned(), e, None));
     }
     Programs {

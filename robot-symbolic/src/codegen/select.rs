@@ -3,8 +3,9 @@
 use super::recursive::kinematics::KinematicsPrograms;
 use super::{Programs, program_for, recursive};
 use crate::derive::{Arm, Equations, Method};
-use crate::model::Model;
-use crate::symbols::{LowerError, ParamMode, Symbols};
+use crate::lowering::ParamMode;
+use crate::model::{Joint, Model, PExpr, Placement};
+use crate::symbols::{LowerError, Symbols};
 
 /// How the programs are chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -64,17 +65,25 @@ pub fn closed_form_pays(model: &Model) -> bool {
     if n > CLOSED_FORM_MAX_DOF {
         return false;
     }
-    let spatial = model
-        .joints
-        .iter()
-        .filter(|j| !matches!(&j.alpha, crate::model::PExpr::Num(s) if s == "0"))
-        .count();
+    let spatial = model.joints.iter().filter(|j| !twist_free(j)).count();
     let full_inertia = model.joints.iter().any(|j| {
         [(0, 1), (0, 2), (1, 2)]
             .iter()
-            .any(|&(r, c)| !matches!(&j.inertia[r][c], crate::model::PExpr::Num(s) if s == "0"))
+            .any(|&(r, c)| !matches!(&j.inertia[r][c], PExpr::Num(s) if s == "0"))
     });
     n <= 3 || !(full_inertia && spatial > 3)
+}
+
+/// Whether a joint keeps the previous joint's axis direction when both are about z: a DH
+/// row with `alpha = 0`, or a frame with no roll or pitch and an axis along z.
+fn twist_free(j: &Joint) -> bool {
+    let zero = |e: &PExpr| matches!(e, PExpr::Num(s) if s == "0");
+    match &j.placement {
+        Placement::Dh(row) => zero(&row.alpha),
+        Placement::Frame(f) => {
+            zero(&f.rpy[0]) && zero(&f.rpy[1]) && zero(&f.axis[0]) && zero(&f.axis[1])
+        }
+    }
 }
 
 /// Derives the programs of a model under a strategy.

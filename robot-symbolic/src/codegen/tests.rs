@@ -2,8 +2,8 @@
 
 use super::*;
 use crate::expr::EvalContext;
+use crate::lowering::ParamMode;
 use crate::model::Model;
-use crate::symbols::ParamMode;
 use crate::{Equations, Method};
 use std::collections::HashMap;
 

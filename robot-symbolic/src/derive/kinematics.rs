@@ -1,9 +1,10 @@
-//! DH kinematics: each link's transform relative to the previous frame.
+//! Link kinematics: each link's transform relative to the previous frame, from a DH row or
+//! a general frame.
 
 use super::vec3::{Mat3, Vec3, add, identity, mat_mul, mat_vec};
 use crate::expr::Expr;
+use crate::lowering::{LoweredJoint, LoweredPlacement, Turn};
 use crate::model::{DhConvention, JointKind};
-use crate::symbols::LoweredJoint;
 
 /// One link's transform from frame i to frame i-1, and where its joint's axis lies.
 #[derive(Clone, Debug)]
@@ -20,14 +21,48 @@ pub struct LinkFrame {
     pub axis_offset: Vec3,
 }
 
-/// The transform of joint `j` in the given DH convention.
+/// The product of elementary rotations, left to right (identity when empty).
+pub fn turns_matrix(turns: &[Turn]) -> Mat3 {
+    turns
+        .iter()
+        .fold(identity(), |m, t| mat_mul(&m, &t.matrix()))
+}
+
+/// The transform of joint `j`.
 ///
-/// Standard (Spong): `Rz(theta) Tz(d) Tx(a) Rx(alpha)`; the joint moves about/along z_{i-1}.
-/// Modified (Craig): `Rx(alpha) Tx(a) Rz(theta) Tz(d)`, `a` and `alpha` being Craig's
-/// a_{i-1} and alpha_{i-1} of the same table row; the joint moves about/along z_i.
-pub fn link_frame(j: &LoweredJoint, dh: DhConvention) -> LinkFrame {
-    let (ct, st, ca, sa) = (&j.cos_theta, &j.sin_theta, &j.cos_alpha, &j.sin_alpha);
+/// Standard DH (Spong): `Rz(theta) Tz(d) Tx(a) Rx(alpha)`; the joint moves about/along
+/// z_{i-1}. Modified DH (Craig): `Rx(alpha) Tx(a) Rz(theta) Tz(d)`, `a` and `alpha` being
+/// Craig's a_{i-1} and alpha_{i-1} of the same table row; the joint moves about/along z_i.
+/// A general frame: `T(xyz) R(rpy)` then the joint's motion about/along its axis, which
+/// passes through origin i.
+pub fn link_frame(j: &LoweredJoint) -> LinkFrame {
     let z = Expr::zero;
+    let (dh, ct, st, ca, sa, a, d) = match &j.placement {
+        LoweredPlacement::Dh {
+            conv,
+            cos_theta,
+            sin_theta,
+            cos_alpha,
+            sin_alpha,
+            a,
+            d,
+        } => (*conv, cos_theta, sin_theta, cos_alpha, sin_alpha, a, d),
+        LoweredPlacement::Frame {
+            fixed,
+            motion,
+            origin,
+            axis,
+        } => {
+            let r0 = turns_matrix(fixed);
+            return LinkFrame {
+                rot: mat_mul(&r0, &turns_matrix(motion)),
+                pos: origin.clone(),
+                axis: mat_vec(&r0, axis),
+                axis_offset: [z(), z(), z()],
+            };
+        }
+    };
+    let j = Dh { a, d };
     match dh {
         DhConvention::Standard => LinkFrame {
             rot: [
@@ -45,11 +80,17 @@ pub fn link_frame(j: &LoweredJoint, dh: DhConvention) -> LinkFrame {
                 [ca.mul(st), ca.mul(ct), -sa],
                 [sa.mul(st), sa.mul(ct), ca.clone()],
             ],
-            pos: [j.a.clone(), -&sa.mul(&j.d), ca.mul(&j.d)],
+            pos: [j.a.clone(), -&sa.mul(j.d), ca.mul(j.d)],
             axis: [z(), -sa, ca.clone()],
             axis_offset: [z(), z(), z()],
         },
     }
+}
+
+/// A DH row's lengths.
+struct Dh<'a> {
+    a: &'a Expr,
+    d: &'a Expr,
 }
 
 /// Whether a joint is revolute.

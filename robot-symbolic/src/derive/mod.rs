@@ -6,9 +6,10 @@ pub mod newton_euler;
 pub mod vec3;
 
 use crate::expr::{Expr, Var};
-use crate::model::{DhConvention, Model};
+use crate::lowering::{LoweredJoint, LoweredModel, LoweredTool, ParamMode, lower_model};
+use crate::model::Model;
 use crate::rational::Rat;
-use crate::symbols::{LowerError, LoweredJoint, ParamMode, Symbols, lower_model};
+use crate::symbols::{LowerError, Symbols};
 use kinematics::{LinkFrame, forward_chain, link_frame};
 use vec3::{Mat3, Vec3, add, dot, mat_vec};
 
@@ -25,22 +26,27 @@ pub struct Arm {
     pub frames: Vec<LinkFrame>,
     /// Acceleration of gravity in the base frame.
     pub gravity: Vec3,
-    /// DH convention of the model.
-    pub dh: DhConvention,
+    /// The end-effector frame in the last link's frame (`None`: the last link's frame).
+    pub tool: Option<LoweredTool>,
 }
 
 impl Arm {
     /// Lowers a model, with parameters symbolic or folded.
     pub fn new(model: &Model, mode: &ParamMode) -> Result<Arm, LowerError> {
-        let (symbols, joints, gravity) = lower_model(model, mode)?;
-        let frames = joints.iter().map(|j| link_frame(j, model.dh)).collect();
+        let LoweredModel {
+            symbols,
+            joints,
+            gravity,
+            tool,
+        } = lower_model(model, mode)?;
+        let frames = joints.iter().map(link_frame).collect();
         Ok(Arm {
             name: model.name.clone(),
             symbols,
             joints,
             frames,
             gravity,
-            dh: model.dh,
+            tool,
         })
     }
 
@@ -52,6 +58,22 @@ impl Arm {
     /// Base-frame rotation and origin of each link frame.
     pub fn chain(&self) -> Vec<(Mat3, Vec3)> {
         forward_chain(&self.frames)
+    }
+
+    /// The end-effector frame's rotation and origin in the base frame, from the link frames
+    /// of [`Arm::chain`]: the tool frame on the last link, else the last link's frame.
+    pub fn end_effector(&self, chain: &[(Mat3, Vec3)]) -> (Mat3, Vec3) {
+        let (rot, origin) = chain
+            .last()
+            .cloned()
+            .unwrap_or_else(|| (vec3::identity(), vec3::zero3()));
+        match &self.tool {
+            None => (rot, origin),
+            Some(t) => (
+                vec3::mat_mul(&rot, &kinematics::turns_matrix(&t.fixed)),
+                add(&origin, &mat_vec(&rot, &t.origin)),
+            ),
+        }
     }
 
     /// Potential energy P = -sum m_i g . p_ci (zero at the base origin).
@@ -183,10 +205,13 @@ pub struct Equations {
     pub kinetic_energy: Expr,
     /// Potential energy.
     pub potential_energy: Expr,
-    /// Origin of each link frame 1..=N in the base frame; the last one is the end effector.
+    /// Origin of each link frame 1..=N in the base frame.
     pub joint_positions: Vec<Vec3>,
-    /// Rotation of the last link frame (the end effector's) in the base frame.
+    /// Rotation of the end-effector frame in the base frame (the model's tool frame, else
+    /// the last link frame).
     pub end_effector_rotation: Mat3,
+    /// Origin of the end-effector frame in the base frame.
+    pub end_effector_position: Vec3,
 }
 
 impl Equations {
@@ -246,6 +271,7 @@ impl Equations {
             })
             .collect();
         let chain = arm.chain();
+        let (end_effector_rotation, end_effector_position) = arm.end_effector(&chain);
         Equations {
             name: arm.name.clone(),
             symbols: arm.symbols.clone(),
@@ -259,7 +285,8 @@ impl Equations {
             kinetic_energy,
             potential_energy,
             joint_positions: chain.iter().map(|(_, p)| p.clone()).collect(),
-            end_effector_rotation: chain.last().expect("a model has joints").0.clone(),
+            end_effector_rotation,
+            end_effector_position,
         }
     }
 }

@@ -234,7 +234,7 @@ fn is_numbered(name: &str, prefix: &str) -> bool {
 }
 
 /// Why `name` cannot be a symbol name, if it cannot.
-fn bad_symbol_name(name: &str) -> Option<&'static str> {
+pub(crate) fn bad_symbol_name(name: &str) -> Option<&'static str> {
     if !is_identifier(name) {
         Some("names must be identifiers ([A-Za-z_][A-Za-z0-9_]*)")
     } else if RESERVED.contains(&name) {
@@ -247,7 +247,7 @@ fn bad_symbol_name(name: &str) -> Option<&'static str> {
 }
 
 /// Why `name` cannot be a parameter name, if it cannot.
-fn bad_parameter_name(name: &str) -> Option<&'static str> {
+pub(crate) fn bad_parameter_name(name: &str) -> Option<&'static str> {
     bad_symbol_name(name).or_else(|| {
         is_numbered(name, "q").then_some("names q<digits> are reserved for joint variables")
     })

@@ -37,6 +37,7 @@
 
 mod check;
 mod diag;
+pub mod frame;
 mod pexpr;
 mod schema;
 
@@ -91,6 +92,66 @@ impl Parameter {
     }
 }
 
+/// A row of the DH table, in the model's [`DhConvention`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct DhRow {
+    /// Link length.
+    pub a: PExpr,
+    /// Link twist.
+    pub alpha: PExpr,
+    /// Link offset; for a prismatic joint, the constant added to the joint variable.
+    pub d: PExpr,
+    /// Joint angle; for a revolute joint, the constant added to the joint variable.
+    pub theta: PExpr,
+}
+
+/// A joint placed by a general frame, as URDF places it.
+///
+/// The joint frame sits at `xyz` in the previous link's frame, rotated by `rpy`
+/// (fixed-axis roll, pitch, yaw: `R = Rz(yaw) Ry(pitch) Rx(roll)`). The joint turns about,
+/// or slides along, `axis` (given in the joint frame), and the link frame is the joint
+/// frame moved by the joint: at q = 0 the two coincide.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointFrame {
+    /// Origin of the joint frame in the previous link's frame.
+    pub xyz: [PExpr; 3],
+    /// Roll, pitch, yaw of the joint frame relative to the previous link's frame.
+    pub rpy: [PExpr; 3],
+    /// The joint axis in the joint frame: plain numbers, not all zero (normalized when
+    /// lowered).
+    pub axis: [PExpr; 3],
+}
+
+/// Where a joint sits relative to the previous link's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    /// A row of the DH table (`a`, `alpha`, `d`, `theta`), in the model's `dh` convention.
+    Dh(DhRow),
+    /// A general frame (`origin = { xyz, rpy }`, `axis`).
+    Frame(JointFrame),
+}
+
+/// A joint's limits, as URDF's `<limit>` gives them; each is optional. They are reported
+/// when a run leaves them, never enforced.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Limits {
+    /// Lowest position (rad or m).
+    pub lower: Option<f64>,
+    /// Highest position (rad or m).
+    pub upper: Option<f64>,
+    /// Highest speed magnitude (rad/s or m/s).
+    pub velocity: Option<f64>,
+    /// Highest torque or force magnitude (N m or N).
+    pub effort: Option<f64>,
+}
+
+impl Limits {
+    /// Whether no limit is given.
+    pub fn is_empty(&self) -> bool {
+        *self == Limits::default()
+    }
+}
+
 /// One joint and the link after it. Lengths in m, angles in rad, masses in kg.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
@@ -98,14 +159,8 @@ pub struct Joint {
     pub name: String,
     /// Revolute or prismatic.
     pub kind: JointKind,
-    /// DH link length.
-    pub a: PExpr,
-    /// DH link twist.
-    pub alpha: PExpr,
-    /// DH link offset; for a prismatic joint, the constant added to the joint variable.
-    pub d: PExpr,
-    /// DH joint angle; for a revolute joint, the constant added to the joint variable.
-    pub theta: PExpr,
+    /// A DH row or a general frame.
+    pub placement: Placement,
     /// The link's mass.
     pub mass: PExpr,
     /// The centre of mass in the link frame.
@@ -117,6 +172,28 @@ pub struct Joint {
     pub viscous: PExpr,
     /// Coulomb friction magnitude (torque times sign of the joint velocity, sign(0) = 0).
     pub coulomb: PExpr,
+    /// Position, velocity and effort limits (reported, not enforced).
+    pub limits: Limits,
+}
+
+impl Joint {
+    /// The DH row, if the joint is placed by one.
+    pub fn dh_row(&self) -> Option<&DhRow> {
+        match &self.placement {
+            Placement::Dh(row) => Some(row),
+            Placement::Frame(_) => None,
+        }
+    }
+}
+
+/// The end-effector frame in the last link's frame (`tool = { xyz, rpy }`): a URDF tip
+/// link past the last moving joint, a tool centre point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tool {
+    /// Origin of the end-effector frame in the last link's frame.
+    pub xyz: [PExpr; 3],
+    /// Its roll, pitch, yaw relative to the last link's frame.
+    pub rpy: [PExpr; 3],
 }
 
 /// A validated arm model.
@@ -126,14 +203,17 @@ pub struct Model {
     pub name: String,
     /// Free text about the model.
     pub description: Option<String>,
-    /// Which DH convention the joint table uses.
-    pub dh: DhConvention,
+    /// Which DH convention the joints placed by DH rows use; `None` (`dh = "none"`): every
+    /// joint is placed by a general frame.
+    pub dh: Option<DhConvention>,
     /// Acceleration of gravity in the base frame, m/s^2 (e.g. `[0, -g, 0]` with y up).
     pub gravity: [PExpr; 3],
     /// Parameters in file order.
     pub parameters: Vec<Parameter>,
     /// Joints from base to tip; never empty.
     pub joints: Vec<Joint>,
+    /// The end-effector frame in the last link's frame; `None`: the last link's frame.
+    pub tool: Option<Tool>,
 }
 
 /// A model accepted with possibly some warnings.

@@ -38,7 +38,7 @@
 
 pub mod random_arm;
 
-use robot_symbolic::model::{DhConvention, JointKind, Model, PExpr};
+use robot_symbolic::model::{DhConvention, JointKind, Model, PExpr, Placement};
 use std::collections::HashMap;
 
 /// A 3-vector.
@@ -151,6 +151,31 @@ impl Pose {
         let (s, c) = angle.sin_cos();
         Pose {
             rot: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            pos: [0.0; 3],
+        }
+    }
+
+    /// Roll-pitch-yaw as URDF reads it: `Rz(yaw) Ry(pitch) Rx(roll)`.
+    fn rpy(rpy: V3) -> Pose {
+        let (sy, cy) = rpy[1].sin_cos();
+        let ry = Pose {
+            rot: [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]],
+            pos: [0.0; 3],
+        };
+        Pose::rot_z(rpy[2]).then(&ry).then(&Pose::rot_x(rpy[0]))
+    }
+
+    /// Rodrigues: a turn by `angle` about the unit `axis`.
+    fn axis_angle(axis: V3, angle: f64) -> Pose {
+        let (s, c) = angle.sin_cos();
+        let k = skew(axis);
+        let kk = mm3(&k, &k);
+        Pose {
+            rot: std::array::from_fn(|r| {
+                std::array::from_fn(|col| {
+                    IDENTITY3[r][col] + s * k[r][col] + (1.0 - c) * kk[r][col]
+                })
+            }),
             pos: [0.0; 3],
         }
     }
@@ -358,19 +383,42 @@ pub fn spatial_inertia(m: f64, c: V3, ic: &M3) -> M6 {
 // The arm
 // ---------------------------------------------------------------------------------------
 
+/// Where a joint sits, numerically.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NumPlacement {
+    /// A DH row: a, alpha, d (the offset for a prismatic joint), theta (the offset for a
+    /// revolute joint); modified (Craig) or standard (Spong).
+    Dh {
+        /// Craig's convention.
+        modified: bool,
+        /// a.
+        a: f64,
+        /// alpha.
+        alpha: f64,
+        /// d.
+        d: f64,
+        /// theta.
+        theta: f64,
+    },
+    /// URDF-style: the joint frame at `xyz` with roll-pitch-yaw `rpy` (R = Rz Ry Rx), the
+    /// joint about or along the unit `axis` of the joint frame (Rodrigues' formula here).
+    Frame {
+        /// Origin.
+        xyz: V3,
+        /// Roll, pitch, yaw.
+        rpy: V3,
+        /// Unit axis.
+        axis: V3,
+    },
+}
+
 /// One joint and its link, numerically.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NumJoint {
     /// Prismatic (else revolute).
     pub prismatic: bool,
-    /// DH a.
-    pub a: f64,
-    /// DH alpha.
-    pub alpha: f64,
-    /// DH d (the offset for a prismatic joint).
-    pub d: f64,
-    /// DH theta (the offset for a revolute joint).
-    pub theta: f64,
+    /// The joint's placement.
+    pub placement: NumPlacement,
     /// Link mass.
     pub mass: f64,
     /// Centre of mass in the link frame.
@@ -383,11 +431,9 @@ pub struct NumJoint {
     pub coulomb: f64,
 }
 
-/// A numeric serial arm: a DH table with the links' inertial parameters.
+/// A numeric serial arm: DH rows or general frames with the links' inertial parameters.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NumArm {
-    /// Modified (Craig) DH, else standard (Spong).
-    pub modified: bool,
     /// Acceleration of gravity in the base frame.
     pub gravity: V3,
     /// Joints from base to tip.
@@ -429,10 +475,24 @@ impl NumArm {
             .iter()
             .map(|j| NumJoint {
                 prismatic: j.kind == JointKind::Prismatic,
-                a: ev(&j.a),
-                alpha: ev(&j.alpha),
-                d: ev(&j.d),
-                theta: ev(&j.theta),
+                placement: match &j.placement {
+                    Placement::Dh(row) => NumPlacement::Dh {
+                        modified: model.dh == Some(DhConvention::Modified),
+                        a: ev(&row.a),
+                        alpha: ev(&row.alpha),
+                        d: ev(&row.d),
+                        theta: ev(&row.theta),
+                    },
+                    Placement::Frame(f) => {
+                        let axis: V3 = std::array::from_fn(|k| ev(&f.axis[k]));
+                        let norm = dot3(axis, axis).sqrt();
+                        NumPlacement::Frame {
+                            xyz: std::array::from_fn(|k| ev(&f.xyz[k])),
+                            rpy: std::array::from_fn(|k| ev(&f.rpy[k])),
+                            axis: scale3(1.0 / norm, axis),
+                        }
+                    }
+                },
                 mass: ev(&j.mass),
                 com: std::array::from_fn(|k| ev(&j.com[k])),
                 inertia: std::array::from_fn(|r| std::array::from_fn(|c| ev(&j.inertia[r][c]))),
@@ -441,7 +501,6 @@ impl NumArm {
             })
             .collect();
         NumArm {
-            modified: model.dh == DhConvention::Modified,
             gravity: std::array::from_fn(|k| ev(&model.gravity[k])),
             joints,
         }
@@ -485,23 +544,41 @@ impl NumArm {
     /// The pose of frame i in frame i-1 at joint value `qi` (i is 0-based here).
     pub fn link_pose(&self, i: usize, qi: f64) -> Pose {
         let j = &self.joints[i];
-        let (theta, d) = if j.prismatic {
-            (j.theta, j.d + qi)
-        } else {
-            (j.theta + qi, j.d)
-        };
-        if self.modified {
-            // Craig: Rx(alpha) Tx(a) Rz(theta) Tz(d).
-            Pose::rot_x(j.alpha)
-                .then(&Pose::trans([j.a, 0.0, 0.0]))
-                .then(&Pose::rot_z(theta))
-                .then(&Pose::trans([0.0, 0.0, d]))
-        } else {
-            // Spong: Rz(theta) Tz(d) Tx(a) Rx(alpha).
-            Pose::rot_z(theta)
-                .then(&Pose::trans([0.0, 0.0, d]))
-                .then(&Pose::trans([j.a, 0.0, 0.0]))
-                .then(&Pose::rot_x(j.alpha))
+        match j.placement {
+            NumPlacement::Dh {
+                modified,
+                a,
+                alpha,
+                d,
+                theta,
+            } => {
+                let (theta, d) = if j.prismatic {
+                    (theta, d + qi)
+                } else {
+                    (theta + qi, d)
+                };
+                if modified {
+                    // Craig: Rx(alpha) Tx(a) Rz(theta) Tz(d).
+                    Pose::rot_x(alpha)
+                        .then(&Pose::trans([a, 0.0, 0.0]))
+                        .then(&Pose::rot_z(theta))
+                        .then(&Pose::trans([0.0, 0.0, d]))
+                } else {
+                    // Spong: Rz(theta) Tz(d) Tx(a) Rx(alpha).
+                    Pose::rot_z(theta)
+                        .then(&Pose::trans([0.0, 0.0, d]))
+                        .then(&Pose::trans([a, 0.0, 0.0]))
+                        .then(&Pose::rot_x(alpha))
+                }
+            }
+            NumPlacement::Frame { xyz, rpy, axis } => {
+                let joint = if j.prismatic {
+                    Pose::trans(scale3(qi, axis))
+                } else {
+                    Pose::axis_angle(axis, qi)
+                };
+                Pose::trans(xyz).then(&Pose::rpy(rpy)).then(&joint)
+            }
         }
     }
 
@@ -522,7 +599,15 @@ impl NumArm {
     /// conventions (the joint axis is fixed in both neighbouring links).
     pub fn motion_subspace(&self, i: usize, link_pose: &Pose) -> V6 {
         let j = &self.joints[i];
-        if self.modified {
+        if let NumPlacement::Frame { axis, .. } = j.placement {
+            // The axis is fixed in frame i and passes through its origin.
+            return if j.prismatic {
+                sv([0.0; 3], axis)
+            } else {
+                sv(axis, [0.0; 3])
+            };
+        }
+        if matches!(j.placement, NumPlacement::Dh { modified: true, .. }) {
             // The axis is z of frame i, through its origin.
             if j.prismatic {
                 [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]

@@ -167,18 +167,71 @@ fn inertia(rng: &mut Rng) -> String {
     format!("[{}]", rows.join(", "))
 }
 
-/// A random model file of an `n`-joint arm. `dh` is `"standard"` or `"modified"`; with
-/// `prismatic`, about one joint in three (and at least one) is prismatic.
+/// A random general frame: origin and rpy (zeros, exact and snapped quarter turns,
+/// decimals, parameters) and an axis (signed coordinate axes, exact and rounded unit
+/// vectors), as the keys of a `[[joints]]` table.
+fn random_frame(rng: &mut Rng, params: &mut Vec<(String, String)>, number: usize) -> String {
+    let xyz: Vec<String> = (0..3)
+        .map(|k| match rng.below(4) {
+            0 | 1 => "0".to_owned(),
+            2 if k == 0 => {
+                let name = format!("x{number}");
+                params.push((name.clone(), signed(rng, 0.05, 0.6)));
+                quoted(&name)
+            }
+            _ => signed(rng, 0.05, 0.6),
+        })
+        .collect();
+    let rpy: Vec<String> = (0..3)
+        .map(|_| match rng.below(7) {
+            0 | 1 => "0".to_owned(),
+            2 => quoted("pi/2"),
+            3 => quoted("-pi/2"),
+            4 => "1.5707963267948966".to_owned(),
+            5 => "3.14159265359".to_owned(),
+            _ => signed(rng, 0.1, 1.4),
+        })
+        .collect();
+    let axis = match rng.below(6) {
+        0 => "[1, 0, 0]".to_owned(),
+        1 => "[0, 1, 0]".to_owned(),
+        2 => "[0, 0, -1]".to_owned(),
+        3 => "[0, 0.6, 0.8]".to_owned(),
+        4 => "[0, -1, 0]".to_owned(),
+        _ => {
+            let v: Vec<f64> = (0..3).map(|_| rng.range(-1.0, 1.0)).collect();
+            format!(
+                "[{}, {}, {}]",
+                num(v[0], 4),
+                num(v[1], 4),
+                num(v[2] + 1.5, 4)
+            )
+        }
+    };
+    format!(
+        "origin = {{ xyz = [{}], rpy = [{}] }}\naxis = {axis}\n",
+        xyz.join(", "),
+        rpy.join(", ")
+    )
+}
+
+/// A random model file of an `n`-joint arm. `dh` is `"standard"` or `"modified"` (DH rows),
+/// `"none"` (every joint placed by a general frame) or `"mixed"` (standard DH rows and
+/// frames alternating, frames on the even joints); with `prismatic`, about one joint in
+/// three (and at least one) is prismatic.
 pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String {
     assert!(n >= 1, "an arm has at least one joint");
     assert!(
-        dh == "standard" || dh == "modified",
-        "dh must be \"standard\" or \"modified\", not {dh:?}"
+        matches!(dh, "standard" | "modified" | "none" | "mixed"),
+        "dh must be \"standard\", \"modified\", \"none\" or \"mixed\", not {dh:?}"
     );
+    let frames = |i: usize| dh == "none" || (dh == "mixed" && i % 2 == 1);
     let mut rng = Rng::new(
         seed.wrapping_mul(0x2545_f491_4f6c_dd1d)
             ^ (n as u64) << 48
             ^ u64::from(dh == "modified") << 40
+            ^ u64::from(dh == "none") << 42
+            ^ u64::from(dh == "mixed") << 43
             ^ u64::from(prismatic) << 41,
     );
     let mut params: Vec<(String, String)> = vec![("g".into(), "9.81".into())];
@@ -278,21 +331,27 @@ pub fn random_arm_toml(seed: u64, n: usize, dh: &str, prismatic: bool) -> String
         } else {
             num(rng.range(0.01, 0.5), 3)
         };
+        let place = if frames(i) {
+            random_frame(&mut rng, &mut params, number)
+        } else {
+            format!("a = {a}\nalpha = {alpha}\nd = {d}\ntheta = {theta}\n")
+        };
         let _ = write!(
             joints,
-            "\n[[joints]]\ntype = \"{kind}\"\na = {a}\nalpha = {alpha}\nd = {d}\ntheta = {theta}\n\
+            "\n[[joints]]\ntype = \"{kind}\"\n{place}\
              mass = {mass}\ncom = [{}]\ninertia = {inertia}\nviscous = {viscous}\ncoulomb = {coulomb}\n",
             com.join(", ")
         );
     }
 
     let mut out = format!(
-        "# Random arm: seed {seed}, {n} joints, {dh} DH{}.\nname = \"random_{seed}\"\ndh = \"{dh}\"\ngravity = {gravity}\n\n[parameters]\n",
+        "# Random arm: seed {seed}, {n} joints, {dh} DH{}.\nname = \"random_{seed}\"\ndh = \"{}\"\ngravity = {gravity}\n\n[parameters]\n",
         if prismatic {
             ", with prismatic joints"
         } else {
             ""
-        }
+        },
+        if dh == "mixed" { "standard" } else { dh }
     );
     for (name, value) in &params {
         let _ = writeln!(out, "{name} = {value}");
@@ -345,4 +404,19 @@ pub fn arb_arm(n_range: RangeInclusive<usize>) -> impl Strategy<Value = ArbArm> 
 /// Proptest strategy: (model file, state seed), as [`arb_arm`] without the description.
 pub fn arb_arm_toml(n_range: RangeInclusive<usize>) -> impl Strategy<Value = (String, u64)> {
     arb_arm(n_range).prop_map(|a| (a.toml, a.seed))
+}
+
+/// Proptest strategy: a random arm placed by general frames (`"none"`) or by standard DH
+/// rows and frames alternating (`"mixed"`), with `n` in `n_range` joints.
+pub fn arb_framed_arm(n_range: RangeInclusive<usize>) -> impl Strategy<Value = ArbArm> {
+    (n_range, any::<u64>(), any::<bool>(), any::<bool>()).prop_map(|(n, seed, mixed, prismatic)| {
+        let dh = if mixed { "mixed" } else { "none" };
+        ArbArm {
+            toml: random_arm_toml(seed, n, dh, prismatic),
+            n,
+            dh,
+            prismatic,
+            seed,
+        }
+    })
 }

@@ -8,9 +8,10 @@
 //! unit motions, and only its upper triangle is kept.
 
 use super::Chain;
+use super::LinkForm;
 use super::spatial::{Sym3, V3, VecOps, sym_index};
 use crate::codegen::ir::{Builder, Id};
-use crate::model::{DhConvention, JointKind};
+use crate::model::JointKind;
 
 type Vec6 = [Id; 6];
 
@@ -34,12 +35,12 @@ impl Chain<'_> {
     fn subspace(&mut self, i: usize) -> Vec6 {
         let l = self.links[i].clone();
         let z = self.low.b.lit(0.0);
-        match (self.dh, l.kind) {
-            (DhConvention::Standard, JointKind::Revolute) => {
+        match (l.form, l.kind) {
+            (LinkForm::Distal, JointKind::Revolute) => {
                 let v = self.cross(l.axis, l.offset);
                 join(l.axis, v)
             }
-            (DhConvention::Modified, JointKind::Revolute) => join(l.axis, [z; 3]),
+            (LinkForm::Proximal, JointKind::Revolute) => join(l.axis, [z; 3]),
             (_, JointKind::Prismatic) => join([z; 3], l.axis),
         }
     }
@@ -49,14 +50,14 @@ impl Chain<'_> {
         let l = self.links[i].clone();
         let (w, v) = split(m);
         let b = &mut self.low.b;
-        match self.dh {
-            DhConvention::Standard => {
+        match l.form {
+            LinkForm::Distal => {
                 let wr = l.rot.apply_t(b, w);
                 let vr = l.rot.apply_t(b, v);
                 let t = self.cross(wr, l.offset);
                 join(wr, self.add3(vr, t))
             }
-            DhConvention::Modified => {
+            LinkForm::Proximal => {
                 let t = self.cross(w, l.offset);
                 let v1 = self.add3(v, t);
                 let b = &mut self.low.b;
@@ -69,14 +70,14 @@ impl Chain<'_> {
     fn force_out(&mut self, i: usize, f: Vec6) -> Vec6 {
         let l = self.links[i].clone();
         let (n, fl) = split(f);
-        match self.dh {
-            DhConvention::Standard => {
+        match l.form {
+            LinkForm::Distal => {
                 let t = self.cross(l.offset, fl);
                 let m = self.add3(n, t);
                 let b = &mut self.low.b;
                 join(l.rot.apply(b, m), l.rot.apply(b, fl))
             }
-            DhConvention::Modified => {
+            LinkForm::Proximal => {
                 let b = &mut self.low.b;
                 let (rn, rf) = (l.rot.apply(b, n), l.rot.apply(b, fl));
                 let t = self.cross(l.offset, rf);
@@ -182,11 +183,11 @@ impl Chain<'_> {
     fn inertia_out(&mut self, i: usize, a: &Blocks) -> Blocks {
         let l = self.links[i].clone();
         let b = &mut self.low.b;
-        match self.dh {
+        match l.form {
             // Origin i = origin i-1 + p* in frame-i axes: shift, then rotate.
-            DhConvention::Standard => a.shifted(b, l.offset).rotated(b, &l.rot),
+            LinkForm::Distal => a.shifted(b, l.offset).rotated(b, &l.rot),
             // Origin i sits at p in frame i-1: rotate, then shift.
-            DhConvention::Modified => a.rotated(b, &l.rot).shifted(b, l.offset),
+            LinkForm::Proximal => a.rotated(b, &l.rot).shifted(b, l.offset),
         }
     }
 }

@@ -13,9 +13,10 @@
 //! those sums need no transforms, so each pair costs two 6-vector dot products.
 
 use super::Chain;
+use super::LinkForm;
 use super::spatial::{V3, VecOps, sym_index};
 use crate::codegen::ir::{Builder, Id};
-use crate::model::{DhConvention, JointKind};
+use crate::model::JointKind;
 
 type Mat6 = [[Id; 6]; 6];
 type Vec6 = [Id; 6];
@@ -32,7 +33,7 @@ pub struct WorldFrames {
     pub axis_point: Vec<V3>,
 }
 
-fn mat_vec3(b: &mut Builder, cols: &[V3; 3], x: V3) -> V3 {
+pub(crate) fn mat_vec3(b: &mut Builder, cols: &[V3; 3], x: V3) -> V3 {
     let t0 = b.scale3(x[0], cols[0]);
     let t1 = b.scale3(x[1], cols[1]);
     let t2 = b.scale3(x[2], cols[2]);
@@ -113,19 +114,20 @@ impl Chain<'_> {
         for i in 0..self.dof() {
             let l = self.links[i].clone();
             let b = &mut self.low.b;
-            match self.dh {
-                DhConvention::Standard => {
+            match l.form {
+                LinkForm::Distal => {
                     out.axis.push(rot[2]);
                     out.axis_point.push(o);
                     rot = l.rot.right_of(b, rot);
                     let d = mat_vec3(b, &rot, l.offset);
                     o = b.add3(o, d);
                 }
-                DhConvention::Modified => {
+                LinkForm::Proximal => {
                     let d = mat_vec3(b, &rot, l.offset);
                     o = b.add3(o, d);
                     rot = l.rot.right_of(b, rot);
-                    out.axis.push(rot[2]);
+                    let u = mat_vec3(b, &rot, l.axis);
+                    out.axis.push(u);
                     out.axis_point.push(o);
                 }
             }

@@ -8,9 +8,10 @@
 //! axis), and each lower joint's entry of the column is its projection.
 
 use super::Chain;
+use super::LinkForm;
 use super::spatial::{Sym3, V3, VecOps};
 use crate::codegen::ir::Id;
-use crate::model::{DhConvention, JointKind};
+use crate::model::JointKind;
 
 /// A body's mass, first moment and inertia about one point.
 #[derive(Clone, Copy, Debug)]
@@ -41,13 +42,13 @@ impl Chain<'_> {
                 c.h = self.add3(c.h, child.h);
                 c.inertia = self.sym_add(c.inertia, child.inertia);
             }
-            let c = match self.dh {
+            let c = match l.form {
                 // Move the reference point from origin i = origin i-1 + p* to origin i-1.
-                DhConvention::Standard => {
+                LinkForm::Distal => {
                     let (h, inertia) = self.shift_inertia(c.m, c.h, c.inertia, l.offset);
                     Composite { m: c.m, h, inertia }
                 }
-                DhConvention::Modified => c,
+                LinkForm::Proximal => c,
             };
             // The spatial force (moment about the axis point, force) of a unit joint rate.
             let u = l.axis;
@@ -63,26 +64,24 @@ impl Chain<'_> {
                 JointKind::Prismatic => self.dot3(u, f),
             };
             // Down the chain: into frame j (about the axis point of joint j+1), then to
-            // joint j's axis point.
+            // joint j's axis point. In frame j, joint j+1's point is origin j (distal link
+            // j+1) or origin j+1 = its offset (proximal); joint j's point is origin j-1 =
+            // minus its offset (distal link j) or origin j (proximal).
             for j in (0..i).rev() {
                 let child = self.links[j + 1].clone();
                 let lj = self.links[j].clone();
                 let b = &mut self.low.b;
-                match self.dh {
-                    DhConvention::Standard => {
-                        // About origin j (joint j+1's point), frame j; then origin j-1.
-                        let rf = child.rot.apply(b, f);
-                        let rn = child.rot.apply(b, nn);
-                        let pf = self.cross(lj.offset, rf);
-                        (f, nn) = (rf, self.add3(rn, pf));
-                    }
-                    DhConvention::Modified => {
-                        let rf = child.rot.apply(b, f);
-                        let rn = child.rot.apply(b, nn);
-                        let pf = self.cross(child.offset, rf);
-                        (f, nn) = (rf, self.add3(rn, pf));
-                    }
+                let rf = child.rot.apply(b, f);
+                let mut rn = child.rot.apply(b, nn);
+                if child.form == LinkForm::Proximal {
+                    let pf = self.cross(child.offset, rf);
+                    rn = self.add3(rn, pf);
                 }
+                if lj.form == LinkForm::Distal {
+                    let pf = self.cross(lj.offset, rf);
+                    rn = self.add3(rn, pf);
+                }
+                (f, nn) = (rf, rn);
                 let e = match lj.kind {
                     JointKind::Revolute => self.dot3(lj.axis, nn),
                     JointKind::Prismatic => self.dot3(lj.axis, f),
@@ -94,11 +93,11 @@ impl Chain<'_> {
             let b = &mut self.low.b;
             let h = l.rot.apply(b, c.h);
             let inertia = l.rot.apply_sym(b, c.inertia);
-            inboard = Some(match self.dh {
+            inboard = Some(match l.form {
                 // Already about origin i-1.
-                DhConvention::Standard => Composite { m: c.m, h, inertia },
+                LinkForm::Distal => Composite { m: c.m, h, inertia },
                 // About origin i, which sits at p in frame i-1.
-                DhConvention::Modified => {
+                LinkForm::Proximal => {
                     let (h, inertia) = self.shift_inertia(c.m, h, inertia, l.offset);
                     Composite { m: c.m, h, inertia }
                 }

@@ -35,22 +35,36 @@ use crate::codegen::lower::Lowerer;
 use crate::derive::Arm;
 use crate::derive::vec3::{dot, scale};
 use crate::expr::Expr;
+use crate::lowering::{LoweredPlacement, Turn};
 use crate::model::{DhConvention, JointKind};
 use spatial::{Elementary, Rotation, Sym3, V3, VecOps};
+
+/// Where a link's joint axis passes and in which frame its offset is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LinkForm {
+    /// Standard DH: the joint axis is z_{i-1} through origin i-1, and the joint acts before
+    /// the offset to origin i.
+    Distal,
+    /// Modified DH and general frames: the joint axis passes through origin i, after the
+    /// offset from origin i-1.
+    Proximal,
+}
 
 /// One link's geometry and inertia as program nodes.
 #[derive(Clone, Debug)]
 pub struct Link {
     /// Revolute or prismatic.
     pub kind: JointKind,
+    /// Where the axis passes and the offset is written.
+    pub form: LinkForm,
     /// R_{i-1,i}: frame-i coordinates to frame-(i-1) coordinates.
     pub rot: Rotation,
-    /// Standard DH: from origin i-1 to origin i in frame-i coordinates,
-    /// `[a, d sin(alpha), d cos(alpha)]`. Modified DH: origin i in frame i-1,
-    /// `[a, -d sin(alpha), d cos(alpha)]`.
+    /// Distal: from origin i-1 to origin i in frame-i coordinates,
+    /// `[a, d sin(alpha), d cos(alpha)]`. Proximal: origin i in frame i-1 (modified DH
+    /// `[a, -d sin(alpha), d cos(alpha)]`; a general frame's origin plus its slide).
     pub offset: V3,
-    /// The joint axis in frame i: `[0, sin(alpha), cos(alpha)]` (standard, the axis is
-    /// z_{i-1} through origin i-1) or `[0, 0, 1]` (modified, z_i through origin i).
+    /// The unit joint axis in frame i: `[0, sin(alpha), cos(alpha)]` (standard DH, the axis
+    /// is z_{i-1}), `[0, 0, 1]` (modified DH) or the general frame's axis.
     pub axis: V3,
     /// Mass.
     pub mass: Id,
@@ -68,12 +82,13 @@ pub struct Link {
 pub struct Chain<'a> {
     /// Lowers the per-joint expressions and holds the builder.
     pub low: Lowerer<'a>,
-    /// DH convention.
-    pub dh: DhConvention,
     /// The links, base to tip.
     pub links: Vec<Link>,
     /// Acceleration of gravity in the base frame.
     pub gravity: V3,
+    /// The end-effector frame in the last link's frame: origin, and rotation (`None`: the
+    /// last link's frame).
+    pub tool: Option<(V3, Rotation)>,
 }
 
 impl VecOps for Chain<'_> {
@@ -89,29 +104,57 @@ impl<'a> Chain<'a> {
         low.b = std::mem::take(&mut low.b).with_sign_folding();
         let mut links = Vec::with_capacity(arm.dof());
         for j in &arm.joints {
-            let (ct, st) = (low.expr(&j.cos_theta), low.expr(&j.sin_theta));
-            let (ca, sa) = (low.expr(&j.cos_alpha), low.expr(&j.sin_alpha));
-            let rz = Elementary {
-                about_z: true,
-                c: ct,
-                s: st,
-            };
-            let rx = Elementary {
-                about_z: false,
-                c: ca,
-                s: sa,
-            };
             let zero = Expr::zero();
-            let (offset, axis, rot) = match arm.dh {
-                DhConvention::Standard => (
-                    [j.a.clone(), j.d.mul(&j.sin_alpha), j.d.mul(&j.cos_alpha)],
-                    [zero.clone(), j.sin_alpha.clone(), j.cos_alpha.clone()],
-                    vec![rz, rx],
-                ),
-                DhConvention::Modified => (
-                    [j.a.clone(), -&j.d.mul(&j.sin_alpha), j.d.mul(&j.cos_alpha)],
-                    [zero.clone(), zero, Expr::int(1)],
-                    vec![rx, rz],
+            let mut turn = |t: &Turn| Elementary {
+                axis: t.axis,
+                c: low.expr(&t.cos),
+                s: low.expr(&t.sin),
+            };
+            let (form, offset, axis, rot) = match &j.placement {
+                LoweredPlacement::Dh {
+                    conv,
+                    cos_theta,
+                    sin_theta,
+                    cos_alpha,
+                    sin_alpha,
+                    a,
+                    d,
+                } => {
+                    let rz = turn(&Turn {
+                        axis: 2,
+                        cos: cos_theta.clone(),
+                        sin: sin_theta.clone(),
+                    });
+                    let rx = turn(&Turn {
+                        axis: 0,
+                        cos: cos_alpha.clone(),
+                        sin: sin_alpha.clone(),
+                    });
+                    match conv {
+                        DhConvention::Standard => (
+                            LinkForm::Distal,
+                            [a.clone(), d.mul(sin_alpha), d.mul(cos_alpha)],
+                            [zero.clone(), sin_alpha.clone(), cos_alpha.clone()],
+                            vec![rz, rx],
+                        ),
+                        DhConvention::Modified => (
+                            LinkForm::Proximal,
+                            [a.clone(), -&d.mul(sin_alpha), d.mul(cos_alpha)],
+                            [zero.clone(), zero, Expr::int(1)],
+                            vec![rx, rz],
+                        ),
+                    }
+                }
+                LoweredPlacement::Frame {
+                    fixed,
+                    motion,
+                    origin,
+                    axis,
+                } => (
+                    LinkForm::Proximal,
+                    origin.clone(),
+                    axis.clone(),
+                    fixed.iter().chain(motion).map(&mut turn).collect(),
                 ),
             };
             // Inertia about the frame origin: I_c + m (|c|^2 1 - c c^T), exactly.
@@ -133,6 +176,7 @@ impl<'a> Chain<'a> {
             }
             links.push(Link {
                 kind: j.kind,
+                form,
                 rot: Rotation(rot),
                 offset: offset.map(|e| low.expr(&e)),
                 axis: axis.map(|e| low.expr(&e)),
@@ -144,11 +188,24 @@ impl<'a> Chain<'a> {
             });
         }
         let gravity = arm.gravity.clone().map(|e| low.expr(&e));
+        let tool = arm.tool.as_ref().map(|t| {
+            let origin = t.origin.clone().map(|e| low.expr(&e));
+            let rot = t
+                .fixed
+                .iter()
+                .map(|turn| Elementary {
+                    axis: turn.axis,
+                    c: low.expr(&turn.cos),
+                    s: low.expr(&turn.sin),
+                })
+                .collect();
+            (origin, Rotation(rot))
+        });
         Chain {
             low,
-            dh: arm.dh,
             links,
             gravity,
+            tool,
         }
     }
 

@@ -129,7 +129,7 @@ pub fn programs(arm: &Arm) -> Programs {
         },
         end_effector_pose: build(&|c| {
             let w = c.world_frames();
-            let (rot, o) = (w.rot[n - 1], w.origin[n - 1]);
+            let (rot, o) = c.end_effector(&w);
             let mut out = Vec::new();
             for r in 0..3 {
                 for col in 0..3 {

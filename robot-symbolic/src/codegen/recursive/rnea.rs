@@ -7,9 +7,10 @@
 //! base acceleration of `-gravity`.
 
 use super::Chain;
+use super::LinkForm;
 use super::spatial::{V3, VecOps};
 use crate::codegen::ir::Id;
-use crate::model::{DhConvention, JointKind};
+use crate::model::JointKind;
 
 impl Chain<'_> {
     /// The outward pass: for each link, its angular velocity, angular acceleration and the
@@ -41,8 +42,8 @@ impl Chain<'_> {
             let uq = self.scale3(qdi, l.axis);
             let uqq = self.scale3(qddi, l.axis);
             let b = &mut self.low.b;
-            match self.dh {
-                DhConvention::Standard => {
+            match l.form {
+                LinkForm::Distal => {
                     let (wr, dwr, ar) = (
                         l.rot.apply_t(b, w),
                         l.rot.apply_t(b, dw),
@@ -66,7 +67,7 @@ impl Chain<'_> {
                         a = self.coriolis_and_slide(a, w, uq, uqq);
                     }
                 }
-                DhConvention::Modified => {
+                LinkForm::Proximal => {
                     let p = l.offset;
                     let t1 = self.cross(dw, p);
                     let wp = self.cross(w, p);
@@ -125,8 +126,8 @@ impl Chain<'_> {
                 nn = self.add3(nn, cn);
             }
             let revolute = l.kind == JointKind::Revolute;
-            match self.dh {
-                DhConvention::Standard => {
+            match l.form {
+                LinkForm::Distal => {
                     // Moment about origin i-1, a point of this joint's axis.
                     let pf = self.cross(l.offset, f);
                     let m = self.add3(nn, pf);
@@ -138,8 +139,13 @@ impl Chain<'_> {
                     let b = &mut self.low.b;
                     child = Some((l.rot.apply(b, f), l.rot.apply(b, m)));
                 }
-                DhConvention::Modified => {
-                    tau[i] = if revolute { nn[2] } else { f[2] };
+                LinkForm::Proximal => {
+                    // The axis passes through origin i (z for modified DH: folds to nn[2]).
+                    tau[i] = if revolute {
+                        self.dot3(l.axis, nn)
+                    } else {
+                        self.dot3(l.axis, f)
+                    };
                     let b = &mut self.low.b;
                     let (rf, rn) = (l.rot.apply(b, f), l.rot.apply(b, nn));
                     let pf = self.cross(l.offset, rf);
@@ -170,8 +176,8 @@ impl Chain<'_> {
             let uq = self.scale3(qd[i], l.axis);
             let revolute = l.kind == JointKind::Revolute;
             let b = &mut self.low.b;
-            match self.dh {
-                DhConvention::Standard => {
+            match l.form {
+                LinkForm::Distal => {
                     let (wr, vr) = (l.rot.apply_t(b, w), l.rot.apply_t(b, v));
                     w = if revolute { self.add3(wr, uq) } else { wr };
                     let wp = self.cross(w, l.offset);
@@ -180,7 +186,7 @@ impl Chain<'_> {
                         v = self.add3(v, uq);
                     }
                 }
-                DhConvention::Modified => {
+                LinkForm::Proximal => {
                     let wp = self.cross(w, l.offset);
                     let v1 = self.add3(v, wp);
                     let b = &mut self.low.b;
@@ -213,13 +219,13 @@ impl Chain<'_> {
         let (mut go, mut total) = (z, z);
         for i in 0..self.dof() {
             let l = self.links[i].clone();
-            match self.dh {
-                DhConvention::Standard => {
+            match l.form {
+                LinkForm::Distal => {
                     g = l.rot.apply_t(&mut self.low.b, g);
                     let d = self.dot3(g, l.offset);
                     go = self.low.b.add(go, d);
                 }
-                DhConvention::Modified => {
+                LinkForm::Proximal => {
                     let d = self.dot3(g, l.offset);
                     go = self.low.b.add(go, d);
                     g = l.rot.apply_t(&mut self.low.b, g);

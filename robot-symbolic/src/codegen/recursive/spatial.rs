@@ -5,6 +5,7 @@
 //! of mass component removes its products.
 
 use crate::codegen::ir::{Builder, Id};
+use crate::lowering::plane;
 
 /// A 3-vector of nodes.
 pub type V3 = [Id; 3];
@@ -125,11 +126,12 @@ impl VecOps for Builder {
     }
 }
 
-/// An elementary rotation about x or z by an angle with these cosine and sine nodes.
+/// An elementary rotation about a coordinate axis by an angle with these cosine and sine
+/// nodes.
 #[derive(Clone, Copy, Debug)]
 pub struct Elementary {
-    /// About z (true) or x (false).
-    pub about_z: bool,
+    /// The axis: 0 = x, 1 = y, 2 = z.
+    pub axis: usize,
     /// cos of the angle.
     pub c: Id,
     /// sin of the angle.
@@ -140,7 +142,7 @@ impl Elementary {
     /// `R x` (`transpose`: `R^T x`).
     pub fn apply(&self, b: &mut Builder, x: V3, transpose: bool) -> V3 {
         // In the rotation's plane (i, j): R = [[c, -s], [s, c]].
-        let (i, j) = if self.about_z { (0, 1) } else { (1, 2) };
+        let (i, j) = plane(self.axis);
         let (c, s) = (self.c, self.s);
         let (ci, sj, si, cj) = (
             b.mul(c, x[i]),
@@ -199,7 +201,7 @@ impl Rotation {
         // W E for an elementary E mixes two columns: in the plane (i, j),
         // [w_i, w_j] [[c, -s], [s, c]] = [c w_i + s w_j, -s w_i + c w_j].
         self.0.iter().fold(w, |w, e| {
-            let (i, j) = if e.about_z { (0, 1) } else { (1, 2) };
+            let (i, j) = plane(e.axis);
             let mut out = w;
             for k in 0..3 {
                 let (ci, sj, si, cj) = (

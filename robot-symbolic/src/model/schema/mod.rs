@@ -10,9 +10,11 @@ use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
+mod joint;
+
 use super::diag::Diags;
 use super::pexpr::{PExpr, PExprError};
-use super::{DhConvention, Joint, JointKind, Model, Parameter};
+use super::{DhConvention, Model, Parameter};
 
 const TOP_KEYS: &[&str] = &[
     "name",
@@ -21,9 +23,7 @@ const TOP_KEYS: &[&str] = &[
     "gravity",
     "parameters",
     "joints",
-];
-const JOINT_KEYS: &[&str] = &[
-    "name", "type", "a", "alpha", "d", "theta", "mass", "com", "inertia", "viscous", "coulomb",
+    "tool",
 ];
 const PARAM_KEYS: &[&str] = &["value", "doc"];
 
@@ -126,7 +126,8 @@ pub(crate) fn build(
         Some(v) => w.parameters(v),
         None => Vec::new(),
     };
-    let joints = w.joints(top);
+    let joints = w.joints(top, dh);
+    let tool = top.get("tool").map(|v| w.tool(v));
     let model = Model {
         name,
         description,
@@ -134,6 +135,7 @@ pub(crate) fn build(
         gravity,
         parameters,
         joints,
+        tool,
     };
     (model, w.sites)
 }
@@ -193,25 +195,28 @@ impl Walker<'_, '_> {
         }
     }
 
-    fn dh(&mut self, top: &DeTable<'_>) -> DhConvention {
+    fn dh(&mut self, top: &DeTable<'_>) -> Option<DhConvention> {
         let Some(v) = top.get("dh") else {
             self.diags.error(
                 0..0,
-                "missing top-level field `dh` (the DH convention: `standard` or `modified`)",
+                "missing top-level field `dh` (the DH convention: `standard`, `modified`, or `none` when every joint has `origin` and `axis`)",
             );
-            return DhConvention::Standard;
+            return Some(DhConvention::Standard);
         };
         match self.string(v, "`dh`").as_deref() {
-            Some("standard") => DhConvention::Standard,
-            Some("modified") => DhConvention::Modified,
+            Some("standard") => Some(DhConvention::Standard),
+            Some("modified") => Some(DhConvention::Modified),
+            Some("none") => None,
             Some(other) => {
                 self.diags.error(
                     v.span(),
-                    format!("unknown DH convention `{other}`; expected `standard` or `modified`"),
+                    format!(
+                        "unknown DH convention `{other}`; expected `standard`, `modified` or `none`"
+                    ),
                 );
-                DhConvention::Standard
+                Some(DhConvention::Standard)
             }
-            None => DhConvention::Standard,
+            None => Some(DhConvention::Standard),
         }
     }
 
@@ -416,146 +421,6 @@ impl Walker<'_, '_> {
                 );
                 None
             }
-        }
-    }
-
-    fn joints(&mut self, top: &DeTable<'_>) -> Vec<Joint> {
-        let Some(v) = top.get("joints") else {
-            self.diags.error(
-                0..0,
-                "missing top-level field `joints` (one `[[joints]]` table per joint, base to tip)",
-            );
-            return Vec::new();
-        };
-        let DeValue::Array(items) = v.get_ref() else {
-            self.diags.error(
-                v.span(),
-                format!(
-                    "`joints` must be an array of tables (write one `[[joints]]` table per joint), found {}",
-                    article(v.get_ref().type_str())
-                ),
-            );
-            return Vec::new();
-        };
-        if items.is_empty() {
-            self.diags.error(
-                v.span(),
-                "the model has no joints; add at least one `[[joints]]` table",
-            );
-        }
-        let mut out = Vec::new();
-        for (i, item) in items.iter().enumerate() {
-            let number = i + 1;
-            let DeValue::Table(t) = item.get_ref() else {
-                self.diags.error(
-                    item.span(),
-                    format!(
-                        "joint {number} must be a table, found {}",
-                        article(item.get_ref().type_str())
-                    ),
-                );
-                continue;
-            };
-            out.push(self.joint(number, item.span(), t));
-        }
-        out
-    }
-
-    fn joint(&mut self, number: usize, span: Range<usize>, t: &DeTable<'_>) -> Joint {
-        let of = format!(" of joint {number}");
-        self.unknown_keys(t, JOINT_KEYS, &format!("in joint {number}"));
-        let mut sites = JointSites {
-            table: span.clone(),
-            ..JointSites::default()
-        };
-        let name = match t.get("name") {
-            Some(v) => {
-                sites.name = Some(v.span());
-                self.string(v, &format!("`name`{of}"))
-                    .unwrap_or_else(|| format!("q{number}"))
-            }
-            None => format!("q{number}"),
-        };
-        let kind = match t.get("type") {
-            None => {
-                self.diags.error(
-                    span.clone(),
-                    format!("joint {number}: missing field `type` (`revolute` or `prismatic`)"),
-                );
-                JointKind::Revolute
-            }
-            Some(v) => match self.string(v, &format!("`type`{of}")).as_deref() {
-                Some("revolute") => JointKind::Revolute,
-                Some("prismatic") => JointKind::Prismatic,
-                Some(other) => {
-                    self.diags.error(
-                        v.span(),
-                        format!(
-                            "joint {number}: unknown joint type `{other}`; expected `revolute` or `prismatic`"
-                        ),
-                    );
-                    JointKind::Revolute
-                }
-                None => JointKind::Revolute,
-            },
-        };
-        let field = |w: &mut Self, key: &str, required: bool| -> (PExpr, Option<usize>) {
-            match t.get(key) {
-                Some(v) => w.expr(v, format!("`{key}`{of}")),
-                None => {
-                    if required {
-                        w.diags.error(
-                            span.clone(),
-                            format!("joint {number}: missing field `{key}`"),
-                        );
-                    }
-                    (PExpr::zero(), None)
-                }
-            }
-        };
-        let (a, _) = field(self, "a", true);
-        let (alpha, _) = field(self, "alpha", true);
-        let (d, _) = field(self, "d", true);
-        let (theta, _) = field(self, "theta", true);
-        let (mass, mass_site) = field(self, "mass", true);
-        let (viscous, viscous_site) = field(self, "viscous", false);
-        let (coulomb, coulomb_site) = field(self, "coulomb", false);
-        sites.mass = mass_site;
-        sites.friction = [viscous_site, coulomb_site];
-        let com = match t.get("com") {
-            Some(v) => self.vec3(v, "com", &of),
-            None => zeros3(),
-        };
-        let mut inertia = [zeros3(), zeros3(), zeros3()];
-        if let Some(v) = t.get("inertia") {
-            sites.inertia_span = Some(v.span());
-            let what = format!("`inertia`{of}");
-            if let Some(rows) = self.array(v, 3, &what, " (3 rows of 3)") {
-                for (r, row) in rows.iter().enumerate() {
-                    let row_what = format!("row {r} of `inertia`{of}");
-                    if let Some(cells) = self.array(row, 3, &row_what, "") {
-                        for (c, cell) in cells.iter().enumerate() {
-                            let (e, site) = self.expr(cell, format!("`inertia[{r}][{c}]`{of}"));
-                            inertia[r][c] = e;
-                            sites.inertia[r][c] = site;
-                        }
-                    }
-                }
-            }
-        }
-        self.sites.joints.push(sites);
-        Joint {
-            name,
-            kind,
-            a,
-            alpha,
-            d,
-            theta,
-            mass,
-            com,
-            inertia,
-            viscous,
-            coulomb,
         }
     }
 }
