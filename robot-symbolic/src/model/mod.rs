@@ -40,12 +40,15 @@ mod diag;
 pub mod frame;
 mod pexpr;
 mod schema;
+mod urdf;
+mod write;
 
 use std::collections::HashMap;
 use std::path::Path;
 
 pub use diag::{Diagnostic, ModelErrors, Severity};
 pub use pexpr::{Func, MAX_TREE_DEPTH, PExpr, PExprError, excerpt};
+pub use urdf::MAX_MODEL_FILE_BYTES;
 
 /// Where the link frames sit relative to the joints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
