@@ -12,7 +12,8 @@ use std::ops::Range;
 use super::super::check::symmetric_eigenvalues;
 use super::super::diag::Diags;
 use super::rigid::{self, Body, Iso};
-use super::tree::{Inertial, Kind, Tree, name_list};
+use super::tree::{Inertial, Kind, Tree};
+use super::value::name_list;
 use super::value::{Num, Pose};
 
 /// A link's mass, centre of mass and inertia about it, in the link frame.

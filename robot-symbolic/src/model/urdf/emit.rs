@@ -6,8 +6,9 @@ use std::collections::{HashMap, HashSet};
 use super::super::check::{bad_parameter_name, bad_symbol_name};
 use super::super::diag::Diags;
 use super::chain::Chain;
-use super::tree::{Kind, Tree, name_list};
+use super::tree::{Kind, Tree};
 use super::value::Num;
+use super::value::name_list;
 use crate::model::{
     Joint, JointFrame, JointKind, Limits, Model, PExpr, Parameter, Placement, Tool,
 };

@@ -11,7 +11,7 @@ use std::ops::Range;
 use roxmltree::Node;
 
 use super::super::diag::Diags;
-use super::value::{Angle, Num, Pose, short};
+use super::value::{Angle, Num, Pose, name_list, short, tokens};
 
 /// The joint types of URDF.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -274,16 +274,6 @@ fn connect(
         root,
         order,
     })
-}
-
-/// `a`, `b`, `c` (at most 30, then how many more).
-pub(crate) fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
-    let names: Vec<&str> = names.collect();
-    let mut out: Vec<String> = names.iter().take(30).map(|n| format!("`{n}`")).collect();
-    if names.len() > 30 {
-        out.push(format!("and {} more", names.len() - 30));
-    }
-    out.join(", ")
 }
 
 struct Reader<'d, 's> {
@@ -589,16 +579,4 @@ impl Reader<'_, '_> {
             mimic,
         })
     }
-}
-
-/// The whitespace-separated tokens of an attribute value with their byte offsets.
-fn tokens(value: &str) -> impl Iterator<Item = (usize, &str)> {
-    value
-        .split(|c: char| c.is_ascii_whitespace())
-        .scan(0usize, |offset, token| {
-            let at = *offset;
-            *offset += token.len() + 1;
-            Some((at, token))
-        })
-        .filter(|(_, t)| !t.is_empty())
 }

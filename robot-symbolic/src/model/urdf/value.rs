@@ -238,6 +238,28 @@ impl Pose {
     }
 }
 
+/// `a`, `b`, `c` (at most 30, then how many more).
+pub(crate) fn name_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let names: Vec<&str> = names.collect();
+    let mut out: Vec<String> = names.iter().take(30).map(|n| format!("`{n}`")).collect();
+    if names.len() > 30 {
+        out.push(format!("and {} more", names.len() - 30));
+    }
+    out.join(", ")
+}
+
+/// The whitespace-separated tokens of an attribute value with their byte offsets.
+pub(crate) fn tokens(value: &str) -> impl Iterator<Item = (usize, &str)> {
+    value
+        .split(|c: char| c.is_ascii_whitespace())
+        .scan(0usize, |offset, token| {
+            let at = *offset;
+            *offset += token.len() + 1;
+            Some((at, token))
+        })
+        .filter(|(_, t)| !t.is_empty())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
