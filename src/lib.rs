@@ -49,6 +49,23 @@
 //! The macro is meant to be used through this facade: the generated code names
 //! `::robot_sim::Dynamics`, `::robot_sim::nalgebra`, `::robot_sim::sign` and
 //! `::robot_sim::Terms`.
+//!
+//! # Features
+//!
+//! All on by default. Without them (`robot-sim = { version = "0.1", default-features =
+//! false }`) the crate is the `#[model]` attribute, the [`Dynamics`] and [`Kinematics`]
+//! traits, [`forward_dynamics`], the integrators ([`simulate`]), torque inputs, controllers
+//! and trajectories ([`control`]), [`Trajectory`] and its CSV, over nalgebra alone; the code
+//! the attribute generates needs nothing more. Each feature adds:
+//!
+//! | feature | adds | pulls in |
+//! |---|---|---|
+//! | `cli` | the `robot-sim` binary (implies `symbolic` and `plots`) | clap, indicatif, libc, serde, serde_json, toml |
+//! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time) | robot-symbolic (without its macro expansion) |
+//! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots` | plotters, png, gif |
+//! | `sweeps` | `sweep`: parameter sweeps on a thread pool | rayon |
+//!
+//! The macro itself always runs the symbolic core, at compile time, in the proc-macro.
 
 // Lets the generated `::robot_sim::...` paths resolve inside this crate too.
 extern crate self as robot_sim;
@@ -56,7 +73,9 @@ extern crate self as robot_sim;
 pub use robot_macros::model;
 pub use robot_runtime::nalgebra;
 pub use robot_runtime::*;
+#[cfg(feature = "symbolic")]
 pub use robot_symbolic as symbolic;
+#[cfg(feature = "symbolic")]
 pub mod runtime_model;
 
 /// The models shipped in `models/`, compiled in.

@@ -9,6 +9,7 @@ pub mod input;
 pub mod integrate;
 pub mod kinematics;
 mod scheme;
+#[cfg(feature = "sweeps")]
 pub mod sweep;
 pub mod trajectory;
 
