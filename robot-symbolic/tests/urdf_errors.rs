@@ -276,6 +276,42 @@ fn files_too_large_binary_or_utf16_are_errors() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn long_chains_and_wide_trees_take_linear_time() {
+    let n = 20_000;
+    let mut chain = String::from("<robot name=\"long\">\n<link name=\"l0\"/>\n");
+    let mut star = chain.clone();
+    for i in 1..=n {
+        chain += &format!(
+            "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0.1 0 0\" rpy=\"0 0 0.1\"/>{LIMIT}</joint>\n<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n",
+            i - 1
+        );
+        star += &format!(
+            "<joint name=\"j{i}\" type=\"continuous\"><parent link=\"l0\"/><child link=\"l{i}\"/></joint><link name=\"l{i}\"/>\n"
+        );
+    }
+    chain += "</robot>";
+    star += "</robot>";
+    let start = Instant::now();
+    let m = Model::parse_urdf(&chain, "t.urdf", None).unwrap().model;
+    assert_eq!(m.joints.len(), n);
+    assert!(m.to_toml().len() > chain.len() / 2);
+    // Every leaf is a candidate tip; the message names the first 30.
+    let e = errors(&star, None);
+    assert!(
+        e.0[0].message.contains("and 19970 more"),
+        "{}",
+        e.0[0].message
+    );
+    let e = errors(&star, Some("nowhere"));
+    assert!(e.0[0].message.len() < 1000);
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
 fn lumping() -> String {
     std::fs::read_to_string(format!(
         "{}/../tests/fixtures/urdf/lumping.urdf",
