@@ -159,10 +159,7 @@ fn expand(args: Args, s: ItemStruct) -> TokenStream {
             .starts_with('<');
     let tip = args.tip.as_ref().map(LitStr::value);
     let parsed = match (urdf, &args.tip) {
-        (true, _) => {
-            let _ = tip;
-            Model::parse(&source, &shown)
-        }
+        (true, _) => Model::parse_urdf(&source, &shown, tip.as_deref()),
         (false, Some(t)) => {
             let msg = format!(
                 "{shown}: error: `tip` chooses a link of a URDF file; this is a TOML model file"

@@ -3,6 +3,7 @@
 pub mod args;
 pub mod derive;
 pub mod eval;
+pub mod import;
 pub mod interrupt;
 pub mod limits;
 pub mod models;
@@ -39,6 +40,8 @@ pub enum Command {
     /// List the built-in (compiled-in) models and the example files, or show one's joints
     /// and parameters.
     Models(models::ModelsArgs),
+    /// Write a URDF file as an equivalent model file (TOML), to edit and vary parameters in.
+    Import(import::ImportArgs),
 }
 
 /// Why `path` cannot be a model file before reading it (a directory, an empty file), or
@@ -56,13 +59,9 @@ pub fn not_a_model_file(path: &Path) -> Option<String> {
     }
 }
 
-/// Loads a model file (TOML or URDF), or a built-in model by name when no file of that
-/// name exists (a file wins, with a note); prints the warnings to stderr.
-pub fn load_model(path: &Path) -> Result<Model, CliError> {
-    load_model_with(path, None)
-}
-
-/// [`load_model`] with the tip link of a URDF's chain (`--tip`).
+/// Loads a model file (TOML or URDF; `tip`: the last link of a URDF's chain), or a built-in
+/// model by name when no file of that name exists (a file wins, with a note); prints the
+/// warnings to stderr.
 pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError> {
     let builtin = path.to_str().and_then(models::Builtin::by_name);
     match (builtin, path.exists()) {
@@ -84,8 +83,7 @@ pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError
     if let Some(why) = path.exists().then(|| not_a_model_file(path)).flatten() {
         return Err(CliError::input(why));
     }
-    let _ = tip;
-    match Model::load(path) {
+    match Model::load_with(path, tip) {
         Ok(loaded) => {
             for w in &loaded.warnings {
                 eprintln!("{}", w.report());
@@ -117,5 +115,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Simulate(a) => simulate::run(a),
         Command::Track(a) => track::run(a),
         Command::Models(a) => models::run(a),
+        Command::Import(a) => import::run(a),
     }
 }

@@ -96,7 +96,7 @@ impl Example {
     /// The parsed model.
     pub fn model(&self) -> Result<Model, CliError> {
         let loaded = if self.file.ends_with(".urdf") {
-            Model::parse(self.source, self.file)
+            Model::parse_urdf(self.source, self.file, self.tip)
         } else {
             Model::parse(self.source, self.file)
         };

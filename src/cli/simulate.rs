@@ -276,8 +276,7 @@ pub(super) fn resolve_model(
     }
     let text = std::fs::read(&path)
         .map_err(|e| CliError::input(format!("{at}: cannot read model file `{shown}`: {e}")))?;
-    let _ = tip;
-    let loaded = Model::parse(&String::from_utf8_lossy(&text), &shown)
+    let loaded = Model::load_with(&path, tip)
         .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))?;
     for w in &loaded.warnings {
         eprintln!("{}", w.report());
