@@ -2,13 +2,13 @@
 
 use std::f64::consts::{E, PI};
 
-use robot_runtime::input::{ConstantTorque, ExprTorque, TorqueInput, ZeroTorque};
+use robot_runtime::input::{ConstantTorque, ExprTorque, InputError, TorqueInput, ZeroTorque};
 use robot_runtime::nalgebra::{SVector, Vector1, Vector2, Vector3};
 
 fn eval1(text: &str, t: f64) -> f64 {
     let input = ExprTorque::<1>::parse(&[text]).unwrap_or_else(|e| panic!("{text}: {e}"));
     input
-        .try_torque(t, &Vector1::new(0.25), &Vector1::new(-2.0))
+        .torque(t, &Vector1::new(0.25), &Vector1::new(-2.0))
         .unwrap()[0]
 }
 
@@ -42,7 +42,7 @@ fn expressions_see_every_joint() {
     let input = ExprTorque::<3>::parse(&["q1 + qd3", "q2 * t", "qd1 - q3"]).unwrap();
     let q = Vector3::new(1.0, 2.0, 3.0);
     let qd = Vector3::new(10.0, 20.0, 30.0);
-    assert_eq!(input.torque(0.5, &q, &qd), Vector3::new(31.0, 1.0, 7.0));
+    assert_eq!(input.torque(0.5, &q, &qd), Ok(Vector3::new(31.0, 1.0, 7.0)));
     assert_eq!(input.expressions(), vec!["q1 + qd3", "q2 * t", "qd1 - q3"]);
     // Joints of another arm size are unknown variables.
     assert!(ExprTorque::<2>::parse(&["q3", "0"]).is_err());
@@ -56,22 +56,18 @@ fn closures_constants_and_zero() {
     let q = Vector2::new(0.1, 0.2);
     let qd = Vector2::new(-1.0, 1.0);
     let closure = |t: f64, q: &SVector<f64, 2>, qd: &SVector<f64, 2>| q * t + qd;
-    assert_eq!(closure.torque(2.0, &q, &qd), Vector2::new(-0.8, 1.4));
+    assert_eq!(closure.torque(2.0, &q, &qd), Ok(Vector2::new(-0.8, 1.4)));
     assert_eq!(
         ConstantTorque(Vector2::new(0.1, 0.0)).torque(5.0, &q, &qd),
-        Vector2::new(0.1, 0.0)
+        Ok(Vector2::new(0.1, 0.0))
     );
     assert_eq!(
         Vector2::new(1.0, 2.0).torque(5.0, &q, &qd),
-        Vector2::new(1.0, 2.0)
+        Ok(Vector2::new(1.0, 2.0))
     );
     assert_eq!(
         TorqueInput::<2>::torque(&ZeroTorque, 1.0, &q, &qd),
-        Vector2::zeros()
-    );
-    assert_eq!(
-        closure.try_torque(2.0, &q, &qd),
-        Ok(Vector2::new(-0.8, 1.4))
+        Ok(Vector2::zeros())
     );
 }
 
@@ -79,6 +75,18 @@ fn closures_constants_and_zero() {
 fn a_failing_expression_gives_an_error_not_a_number() {
     let input = ExprTorque::<1>::parse(&["if(t > 1, \"x\", 0)"]).unwrap();
     let z = Vector1::zeros();
-    assert!(input.try_torque(2.0, &z, &z).is_err());
-    assert!(input.torque(2.0, &z, &z)[0].is_nan());
+    assert_eq!(input.torque(0.5, &z, &z), Ok(Vector1::zeros()));
+    // The one method of an input gives the error, never a NaN torque.
+    match input.torque(2.0, &z, &z) {
+        Err(InputError::Evaluation {
+            joint: 1,
+            t,
+            message,
+            ..
+        }) => {
+            assert_eq!(t, 2.0);
+            assert!(message.contains("is not a number"), "{message}");
+        }
+        other => panic!("expected an evaluation error, got {other:?}"),
+    }
 }

@@ -270,21 +270,18 @@ where
     C: Controller<N> + ?Sized,
     M: Dynamics<N>,
 {
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        let tau = self.controller.torque(t, q, qd, self.model);
-        match &self.limits {
-            Some(l) => SVector::from_fn(|i, _| tau[i].clamp(-l[i], l[i])),
-            None => tau,
-        }
-    }
-
-    fn try_torque(
+    /// The controller's torques, clipped to the limits; a NaN or infinite one is an error.
+    fn torque(
         &self,
         t: f64,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, InputError> {
-        let tau = self.torque(t, q, qd);
+        let tau = self.controller.torque(t, q, qd, self.model);
+        let tau = match &self.limits {
+            Some(l) => SVector::from_fn(|i, _| tau[i].clamp(-l[i], l[i])),
+            None => tau,
+        };
         if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
             return Err(InputError::NonFinite {
                 joint: i + 1,

@@ -144,7 +144,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, SVector<f64, N>), StepError> {
-        let tau = self.input.try_torque(t, q, qd)?;
+        let tau = self.input.torque(t, q, qd)?;
         if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
             return Err(InputError::NonFinite {
                 joint: k + 1,

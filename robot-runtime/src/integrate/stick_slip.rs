@@ -39,7 +39,7 @@ where
     let (_, coulomb) = system.arm.friction_coefficients();
     let crossed: Vec<usize> = crossings(&coulomb, before, &state.1).collect();
     for i in crossed {
-        let tau = system.input.try_torque(t, &state.0, &state.1)?;
+        let tau = system.input.torque(t, &state.0, &state.1)?;
         if would_stick(system.arm, &state.0, &state.1, &tau, i)? {
             state.1[i] = 0.0;
         }
@@ -67,7 +67,7 @@ where
     for i in 0..N {
         let v = state.1[i];
         if coulomb[i] > 0.0 && v != 0.0 && v.abs() <= STICK_BAND {
-            let tau = system.input.try_torque(t, &state.0, &state.1)?;
+            let tau = system.input.torque(t, &state.0, &state.1)?;
             if would_stick(system.arm, &state.0, &state.1, &tau, i)? {
                 state.1[i] = 0.0;
                 settled = true;

@@ -1,7 +1,8 @@
-//! Joint torque inputs tau(t, q, qd): closures, constants, zero, and text expressions.
+//! Torque inputs from text expressions ([`ExprTorque`]): the only part of the inputs that
+//! needs evalexpr.
 //!
-//! Text expressions ([`ExprTorque`]) are parsed with evalexpr 11 (MIT; later versions are
-//! AGPL, do not upgrade). The user writes them as in the script:
+//! The texts are parsed with evalexpr 11 (MIT; later versions are AGPL, do not upgrade).
+//! The user writes them as in the script:
 //!
 //! - variables `t`, `q1`..`qN`, `qd1`..`qdN` (joints numbered from 1), constants `pi`, `e`;
 //! - the model's gravity torques `g1`..`gN` at the current `q` (so `--tau g1 --tau g2`
@@ -16,6 +17,19 @@
 //!
 //! Errors (syntax, unknown variable, wrong number of expressions, a non-numeric result) are
 //! reported by [`ExprTorque::parse`], before a run starts, naming the joint and the text.
+//!
+//! # Evaluation
+//!
+//! evalexpr's tree evaluation allocates at every node, which made a text torque cost
+//! about 15 times a closure's in an RK4 step of the lecture's arm. So the trees are
+//! compiled once, when parsing, into one register program for all joints (`compile`,
+//! `tape`): equal subexpressions of the joints computed once, constants folded, no
+//! allocation when evaluating. It gives evalexpr's values bit for bit. What the program
+//! cannot express exactly as evalexpr does (strings, tuples as values, integer builtins,
+//! `;` chains, ...) stays with evalexpr's tree for that joint, with its answers and errors.
+
+mod compile;
+mod tape;
 
 use std::f64::consts::{E, PI};
 
@@ -23,122 +37,12 @@ use evalexpr::{
     Context, EvalexprError, EvalexprResult, Node, Operator, Value, build_operator_tree,
 };
 use nalgebra::SVector;
-use thiserror::Error;
 
+use super::{InputError, TorqueInput};
 use crate::dynamics::{Dynamics, sign};
+use tape::Tape;
 
-/// A torque law for an `N`-joint arm.
-///
-/// Implemented for closures `Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>`,
-/// for a constant [`SVector`] (and [`ConstantTorque`]), for [`ZeroTorque`] and for
-/// [`ExprTorque`].
-pub trait TorqueInput<const N: usize> {
-    /// Joint torques at time `t` and state `(q, qd)`.
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N>;
-
-    /// Like [`torque`](Self::torque) but able to fail; the integrators call this one.
-    ///
-    /// The default never fails; inputs that can (text expressions) override it so that a
-    /// failure mid-run is an error rather than a NaN.
-    #[inline]
-    fn try_torque(
-        &self,
-        t: f64,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, InputError> {
-        Ok(self.torque(t, q, qd))
-    }
-}
-
-impl<const N: usize, F> TorqueInput<N> for F
-where
-    F: Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
-{
-    #[inline]
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self(t, q, qd)
-    }
-}
-
-impl<const N: usize> TorqueInput<N> for SVector<f64, N> {
-    #[inline]
-    fn torque(&self, _t: f64, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> SVector<f64, N> {
-        *self
-    }
-}
-
-/// A torque that does not depend on time or state (the script's step input `tau1 = 0.1`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ConstantTorque<const N: usize>(pub SVector<f64, N>);
-
-impl<const N: usize> TorqueInput<N> for ConstantTorque<N> {
-    #[inline]
-    fn torque(&self, _t: f64, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.0
-    }
-}
-
-/// No torque on any joint.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ZeroTorque;
-
-impl<const N: usize> TorqueInput<N> for ZeroTorque {
-    #[inline]
-    fn torque(&self, _t: f64, _q: &SVector<f64, N>, _qd: &SVector<f64, N>) -> SVector<f64, N> {
-        SVector::zeros()
-    }
-}
-
-/// Why a torque input could not be built or evaluated.
-#[derive(Clone, Debug, Error, PartialEq)]
-pub enum InputError {
-    /// One expression per joint is needed.
-    #[error("expected {expected} torque expressions (one per joint), got {got}")]
-    WrongCount {
-        /// Number of joints.
-        expected: usize,
-        /// Number of expressions given.
-        got: usize,
-    },
-    /// The text does not parse, or uses something that is not allowed.
-    #[error("torque expression for joint {joint} (`{}`): {message}", excerpt(.expression))]
-    Invalid {
-        /// Joint number, from 1.
-        joint: usize,
-        /// The expression as written.
-        expression: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// Evaluation failed during a run.
-    #[error(
-        "torque expression for joint {joint} (`{}`) failed at t = {t}: {message}",
-        excerpt(.expression)
-    )]
-    Evaluation {
-        /// Joint number, from 1.
-        joint: usize,
-        /// The expression as written.
-        expression: String,
-        /// Simulation time.
-        t: f64,
-        /// What went wrong.
-        message: String,
-    },
-    /// A torque is NaN or infinite.
-    #[error("non-finite torque on joint {joint} at t = {t}: {value}")]
-    NonFinite {
-        /// Joint number, from 1.
-        joint: usize,
-        /// Simulation time.
-        t: f64,
-        /// The value.
-        value: f64,
-    },
-}
-
-/// One compiled expression.
+/// One parsed expression.
 #[derive(Clone, Debug)]
 struct Compiled {
     source: String,
@@ -147,15 +51,19 @@ struct Compiled {
 
 /// Joint torques from text expressions, one per joint, in `t`, `q1..qN`, `qd1..qdN`.
 ///
-/// The texts are parsed once into evalexpr operator trees; evaluating looks variables up in
-/// a stack-allocated context filled in place from `(t, q, qd)` (no hash map, no strings).
-/// evalexpr itself still allocates a small argument vector per tree node, so a text input
-/// costs far more than a closure: use a closure where speed matters.
+/// The texts are parsed once into evalexpr operator trees and compiled into one register
+/// program for all joints (see the module docs), evaluated without allocation; a text the
+/// program cannot express is evaluated by evalexpr, with a stack-allocated context filled
+/// in place from `(t, q, qd)`.
 #[derive(Clone, Debug)]
 pub struct ExprTorque<const N: usize> {
     exprs: Vec<Compiled>,
     /// Whether some expression reads `g1..gN`.
     gravity: bool,
+    /// The compiled joints.
+    tape: Tape,
+    /// The joints (0-based, in order) left to evalexpr's tree.
+    by_tree: Vec<usize>,
 }
 
 /// Functions the user can call by their plain names.
@@ -197,7 +105,14 @@ impl<const N: usize> ExprTorque<N> {
                 .iter_read_variable_identifiers()
                 .any(|v| matches!(variable_slot(v, N), Some(Slot::G(_))))
         });
-        let input = ExprTorque { exprs, gravity };
+        let trees: Vec<&Node> = exprs.iter().map(|c| &c.tree).collect();
+        let (tape, by_tree) = compile::compile(&trees, N);
+        let input = ExprTorque {
+            exprs,
+            gravity,
+            tape,
+            by_tree,
+        };
         let zero = SVector::zeros();
         input
             .eval(0.0, &zero, &zero, Some(&zero))
@@ -235,6 +150,7 @@ impl<const N: usize> ExprTorque<N> {
     }
 
     /// Evaluates with the gravity torques `g` (`None`: not available, an error if used).
+    #[inline]
     fn eval(
         &self,
         t: f64,
@@ -243,22 +159,52 @@ impl<const N: usize> ExprTorque<N> {
         g: Option<&SVector<f64, N>>,
     ) -> Result<SVector<f64, N>, InputError> {
         if self.gravity && g.is_none() {
-            let (i, c) = self
-                .exprs
-                .iter()
-                .enumerate()
-                .find(|(_, c)| {
-                    c.tree
-                        .iter_read_variable_identifiers()
-                        .any(|v| matches!(variable_slot(v, N), Some(Slot::G(_))))
-                })
-                .unwrap_or((0, &self.exprs[0]));
-            return Err(InputError::Evaluation {
-                joint: i + 1,
-                expression: c.source.clone(),
-                t,
-                message: "the gravity torques g1.. need the arm: use ExprTorque::with_arm".into(),
-            });
+            return Err(self.gravity_unavailable(t));
+        }
+        if self.tape.is_small() && self.by_tree.is_empty() {
+            // The fast path, apart from the others so that the torques stay in registers.
+            let zero = SVector::zeros();
+            Ok(self.tape.eval_small(t, q, qd, g.unwrap_or(&zero)))
+        } else {
+            self.eval_any(t, q, qd, g)
+        }
+    }
+
+    /// The error of an expression reading `g1..gN` without the arm.
+    #[cold]
+    #[inline(never)]
+    fn gravity_unavailable(&self, t: f64) -> InputError {
+        let (i, c) = self
+            .exprs
+            .iter()
+            .enumerate()
+            .find(|(_, c)| {
+                c.tree
+                    .iter_read_variable_identifiers()
+                    .any(|v| matches!(variable_slot(v, N), Some(Slot::G(_))))
+            })
+            .unwrap_or((0, &self.exprs[0]));
+        InputError::Evaluation {
+            joint: i + 1,
+            expression: c.source.clone(),
+            t,
+            message: "the gravity torques g1.. need the arm: use ExprTorque::with_arm".into(),
+        }
+    }
+
+    /// The program's torques (of any size), and those of the joints left to evalexpr by
+    /// their trees.
+    #[inline(never)]
+    fn eval_any(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        g: Option<&SVector<f64, N>>,
+    ) -> Result<SVector<f64, N>, InputError> {
+        let mut tau = self.tape.eval(t, q, qd, g.unwrap_or(&SVector::zeros()));
+        if self.by_tree.is_empty() {
+            return Ok(tau);
         }
         let ctx = VarContext::<N> {
             t: Value::Float(t),
@@ -266,8 +212,9 @@ impl<const N: usize> ExprTorque<N> {
             qd: std::array::from_fn(|i| Value::Float(qd[i])),
             g: std::array::from_fn(|i| Value::Float(g.map_or(0.0, |g| g[i]))),
         };
-        let mut tau = SVector::zeros();
-        for (i, c) in self.exprs.iter().enumerate() {
+        // The compiled joints cannot fail: the first failure is the first failing joint's.
+        for &i in &self.by_tree {
+            let c = &self.exprs[i];
             let fail = |message: String| InputError::Evaluation {
                 joint: i + 1,
                 expression: c.source.clone(),
@@ -289,14 +236,9 @@ impl<const N: usize> ExprTorque<N> {
 }
 
 impl<const N: usize> TorqueInput<N> for ExprTorque<N> {
-    /// Evaluates the expressions; a failure gives NaN torques (use
-    /// [`try_torque`](TorqueInput::try_torque) to see the error; the integrators do).
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.eval(t, q, qd, None)
-            .unwrap_or_else(|_| SVector::repeat(f64::NAN))
-    }
-
-    fn try_torque(
+    /// Evaluates the expressions (an expression using `g1..gN` needs
+    /// [`ExprTorque::with_arm`]: here it is an error).
+    fn torque(
         &self,
         t: f64,
         q: &SVector<f64, N>,
@@ -314,12 +256,7 @@ pub struct WithArm<'a, const N: usize, D: ?Sized> {
 }
 
 impl<const N: usize, D: Dynamics<N> + ?Sized> TorqueInput<N> for WithArm<'_, N, D> {
-    fn torque(&self, t: f64, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
-        self.try_torque(t, q, qd)
-            .unwrap_or_else(|_| SVector::repeat(f64::NAN))
-    }
-
-    fn try_torque(
+    fn torque(
         &self,
         t: f64,
         q: &SVector<f64, N>,
@@ -385,17 +322,6 @@ fn check_size(text: &str) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// The start of a long expression text, for messages.
-fn excerpt(text: &str) -> String {
-    const SHOWN: usize = 60;
-    let count = text.chars().count();
-    if count <= SHOWN + 20 {
-        return text.to_owned();
-    }
-    let head: String = text.chars().take(SHOWN).collect();
-    format!("{head}... ({count} characters)")
 }
 
 /// Rewrites every integer literal as a float, so that arithmetic is never integer arithmetic.
@@ -592,17 +518,4 @@ fn call_math(name: &str, arg: &Value) -> EvalexprResult<Value> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_listed_function_is_handled() {
-        for name in FUNCTIONS {
-            let r = call_math(name, &Value::Float(0.5));
-            assert!(
-                !matches!(r, Err(EvalexprError::FunctionIdentifierNotFound(_))),
-                "{name}"
-            );
-        }
-    }
-}
+mod tests;
