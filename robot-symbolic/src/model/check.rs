@@ -15,6 +15,7 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
     check_parameter_names(model, sites, diags);
     check_joint_names(model, sites, diags);
     let defined: Vec<&str> = model.parameters.iter().map(|p| p.name.as_str()).collect();
+    let is_defined: std::collections::HashSet<&str> = defined.iter().copied().collect();
     let values: HashMap<&str, f64> = model
         .parameters
         .iter()
@@ -32,7 +33,7 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
             let params = loc.expr.params();
             let unknown: Vec<&String> = params
                 .iter()
-                .filter(|p| !defined.contains(&p.as_str()))
+                .filter(|p| !is_defined.contains(p.as_str()))
                 .collect();
             for name in &unknown {
                 diags.error(
@@ -205,7 +206,8 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
         );
     }
 
-    let used: Vec<String> = sites.exprs.iter().flat_map(|l| l.expr.params()).collect();
+    let used: std::collections::HashSet<String> =
+        sites.exprs.iter().flat_map(|l| l.expr.params()).collect();
     for (p, s) in model.parameters.iter().zip(&sites.params) {
         if !used.contains(&p.name) {
             diags.warning(
@@ -265,9 +267,20 @@ fn check_parameter_names(model: &Model, sites: &Sites, diags: &mut Diags) {
 }
 
 fn check_joint_names(model: &Model, sites: &Sites, diags: &mut Diags) {
+    // First joint of each name, and the well-named parameters: hashed, so that a file of
+    // 100,000 joints is checked in linear time.
+    let mut first_of: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
+    let parameter_names: std::collections::HashSet<&str> = model
+        .parameters
+        .iter()
+        // A clash with a badly named parameter was reported with that parameter.
+        .filter(|p| bad_parameter_name(&p.name).is_none())
+        .map(|p| p.name.as_str())
+        .collect();
     for (i, (joint, js)) in model.joints.iter().zip(&sites.joints).enumerate() {
         let number = i + 1;
         let span = js.name.clone().unwrap_or_else(|| js.table.clone());
+        let earlier = *first_of.entry(joint.name.as_str()).or_insert(i);
         if let Some(why) = bad_symbol_name(&joint.name) {
             diags.error(
                 span,
@@ -275,7 +288,8 @@ fn check_joint_names(model: &Model, sites: &Sites, diags: &mut Diags) {
             );
             continue;
         }
-        if let Some(first) = model.joints[..i].iter().position(|j| j.name == joint.name) {
+        if earlier < i {
+            let first = earlier;
             let defaulted = if js.name.is_none() {
                 " (the default name of this joint)"
             } else {
@@ -289,12 +303,7 @@ fn check_joint_names(model: &Model, sites: &Sites, diags: &mut Diags) {
                     first + 1
                 ),
             );
-        } else if model
-            .parameters
-            .iter()
-            // A clash with a badly named parameter was reported with that parameter.
-            .any(|p| p.name == joint.name && bad_parameter_name(&p.name).is_none())
-        {
+        } else if parameter_names.contains(joint.name.as_str()) {
             diags.error(
                 span,
                 format!(
