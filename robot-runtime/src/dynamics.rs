@@ -4,10 +4,16 @@ use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::forward::{DynamicsError, generic_forward_dynamics};
 
-/// MATLAB's `sign`: -1, 0 or +1, with `sign(0) = 0`.
+/// MATLAB's `sign`: -1, 0 or +1, with `sign(0) = sign(-0) = 0` (the zero returned is
+/// `+0.0` for both).
 ///
 /// Rust's `f64::signum(0.0)` is `1.0`, which would put a Coulomb torque on a joint at rest
-/// and change the lecture's runs visibly. NaN stays NaN so that a blow-up is not hidden.
+/// and change the lecture's runs visibly. NaN stays NaN (the same NaN, so the same bits) so
+/// that a blow-up is not hidden.
+///
+/// robot-symbolic has the same function (`robot_symbolic::expr::sign`, for its tapes and
+/// its constant folding; neither crate depends on the other), bit for bit: the root
+/// crate's `tests/sign.rs` holds the two together.
 #[inline(always)]
 pub fn sign(x: f64) -> f64 {
     // Branch-free: a joint velocity's sign is as unpredictable as the joint's motion.

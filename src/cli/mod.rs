@@ -1,5 +1,14 @@
 //! The robot-sim command line.
 
+/// Prints a line to stdout; a closed pipe (`| head`) is not worth a panic. Defined before
+/// the subcommands' modules, so that every one of them can use it.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 pub mod args;
 pub mod derive;
 pub mod eval;

@@ -142,14 +142,6 @@ impl Builtin {
     }
 }
 
-/// Prints a line to stdout; a closed pipe (`| head`) is not worth a panic.
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
-}
-
 /// Arguments of `models`.
 #[derive(Args, Debug)]
 #[command(

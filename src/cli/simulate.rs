@@ -31,14 +31,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// Prints a line to stdout; a closed pipe (`| head`) is not worth a panic.
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
-}
-
 /// Default simulated time, s (the lecture's later runs).
 const DEFAULT_DURATION: f64 = 12.0;
 /// Default step, s (the script's).

@@ -30,14 +30,6 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Prints a line to stdout; a closed pipe (`| head`) is not worth a panic.
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
-}
-
 /// Default duration of the move, s.
 const DEFAULT_MOVE_TIME: f64 = 2.0;
 /// Default time simulated after the move, s.

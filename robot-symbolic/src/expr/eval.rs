@@ -16,10 +16,11 @@ pub struct EvalContext {
     pub qd: Vec<f64>,
 }
 
-/// MATLAB's `sign` with sign(0) = 0 (NaN stays NaN), as the runtime's `sign`: Rust's
-/// `f64::signum(0.0)` is 1.
+/// MATLAB's `sign` with sign(0) = sign(-0) = 0 (`+0.0` for both) and NaN staying the same
+/// NaN, as the runtime's `sign`: Rust's `f64::signum(0.0)` is 1.
 pub fn sign(x: f64) -> f64 {
-    // The runtime's `robot_runtime::sign`, bit for bit (this crate cannot depend on it).
+    // The runtime's `robot_runtime::sign`, bit for bit (neither crate depends on the other;
+    // the root crate's tests/sign.rs holds the two together).
     let s = f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0));
     if x.is_nan() { x } else { s }
 }
