@@ -20,7 +20,7 @@
 //! # Ok::<(), robot_sim::runtime_model::RuntimeModelError>(())
 //! ```
 
-use std::cell::RefCell;
+use std::sync::Mutex;
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use robot_symbolic::ParamMode;
@@ -62,20 +62,39 @@ pub enum RuntimeModelError {
     Parameter(String),
 }
 
-/// One compiled program with its own buffers (interior mutability: the `Dynamics`
-/// methods take `&self`, and the buffers are reused so that no call allocates).
-#[derive(Debug, Clone)]
+/// One compiled program with its own buffers. The `Dynamics` methods take `&self`: the
+/// buffers sit behind a mutex that a call only ever tries to take, so that a model is
+/// `Sync` and never blocks. The first caller (a single thread: every call) evaluates in
+/// place without allocating; a call that finds them in use (another thread sharing the
+/// model) evaluates in buffers of its own, started from `prefilled`.
+#[derive(Debug)]
 struct Kernel {
     tape: Tape,
     /// Input index of each tape parameter in the model's parameter list.
     param_index: Vec<usize>,
-    buffers: RefCell<Buffers>,
+    /// The scratch with the parameter stage evaluated (the state stage overwrites the rest).
+    prefilled: Vec<f64>,
+    buffers: Mutex<Buffers>,
 }
 
 #[derive(Debug, Clone)]
 struct Buffers {
     scratch: Vec<f64>,
     out: Vec<f64>,
+}
+
+impl Clone for Kernel {
+    fn clone(&self) -> Self {
+        Kernel {
+            tape: self.tape.clone(),
+            param_index: self.param_index.clone(),
+            prefilled: self.prefilled.clone(),
+            buffers: Mutex::new(Buffers {
+                scratch: self.prefilled.clone(),
+                out: vec![0.0; self.tape.output_len()],
+            }),
+        }
+    }
 }
 
 impl Kernel {
@@ -92,11 +111,12 @@ impl Kernel {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let buffers = RefCell::new(Buffers {
+        let buffers = Mutex::new(Buffers {
             scratch: vec![0.0; tape.scratch_len()],
             out: vec![0.0; tape.output_len()],
         });
         Ok(Kernel {
+            prefilled: vec![0.0; tape.scratch_len()],
             tape,
             param_index,
             buffers,
@@ -106,18 +126,29 @@ impl Kernel {
     /// Recomputes the parameter-only prefix of the tape (once per parameter change).
     fn set_params(&mut self, values: &[f64]) {
         let params: Vec<f64> = self.param_index.iter().map(|&i| values[i]).collect();
-        let b = self.buffers.get_mut();
-        self.tape.eval_params(&params, &mut b.scratch);
+        self.tape.eval_params(&params, &mut self.prefilled);
+        // `&mut self`: nobody holds the buffers; a poisoned lock only means a panic while
+        // reading outputs, and the buffers are rewritten here anyway.
+        let b = self
+            .buffers
+            .get_mut()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        b.scratch.copy_from_slice(&self.prefilled);
     }
 
     /// Evaluates the tape at a state (`q`, `qd` and `u` of the joints in use) and hands its
     /// outputs to `read`.
     #[inline]
     fn eval<R>(&self, q: &[f64], qd: &[f64], u: &[f64], read: impl FnOnce(&[f64]) -> R) -> R {
-        let mut guard = self.buffers.borrow_mut();
-        let Buffers { scratch, out } = &mut *guard;
-        self.tape.eval_state(q, qd, u, out, scratch);
-        read(out)
+        if let Ok(mut guard) = self.buffers.try_lock() {
+            let Buffers { scratch, out } = &mut *guard;
+            self.tape.eval_state(q, qd, u, out, scratch);
+            return read(out);
+        }
+        let mut scratch = self.prefilled.clone();
+        let mut out = vec![0.0; self.tape.output_len()];
+        self.tape.eval_state(q, qd, u, &mut out, &mut scratch);
+        read(&out)
     }
 }
 
@@ -167,8 +198,9 @@ impl Kernels {
 /// An `N`-joint arm derived from a model file at run time, implementing [`Dynamics`]
 /// through interpreted tapes.
 ///
-/// Not `Sync` (each tape keeps its scratch buffer in a `RefCell`); clone it per thread.
-/// [`RuntimeModel::padded`] fits an arm of fewer joints into a larger `N`.
+/// `Send` and `Sync`: threads may share one model (a thread that finds a tape's buffers in
+/// use evaluates in buffers of its own, which allocates); a clone per thread is the fast
+/// way. [`RuntimeModel::padded`] fits an arm of fewer joints into a larger `N`.
 #[derive(Debug, Clone)]
 pub struct RuntimeModel<const N: usize> {
     name: String,

@@ -147,3 +147,38 @@ fn a_padded_runtime_model_runs_exactly_as_the_exact_one() {
         assert_eq!(tb.joint_names().len(), 6);
     }
 }
+
+#[test]
+fn one_runtime_model_is_shared_by_threads() {
+    fn sync<T: Sync + Send>(_: &T) {}
+    let path = format!("{}/examples/models/panda.toml", env!("CARGO_MANIFEST_DIR"));
+    let model = Model::load(std::path::Path::new(&path)).unwrap().model;
+    let arm = RuntimeModel::<7>::new(&model).unwrap();
+    sync(&arm);
+    let state = |k: usize| -> (SVector<f64, 7>, SVector<f64, 7>) {
+        (
+            SVector::from_fn(|i, _| ((i + k) as f64 * 0.37).sin()),
+            SVector::from_fn(|i, _| ((i * k) as f64 * 0.11).cos()),
+        )
+    };
+    let alone: Vec<_> = (0..64)
+        .map(|k| {
+            let (q, qd) = state(k);
+            (arm.mass_matrix(&q), arm.other_effects(&q, &qd))
+        })
+        .collect();
+    // Four threads on the same model at once: every answer as computed alone, bit for bit.
+    std::thread::scope(|s| {
+        for t in 0..4 {
+            let (arm, alone) = (&arm, &alone);
+            s.spawn(move || {
+                for round in 0..50 {
+                    let k = (t * 17 + round) % 64;
+                    let (q, qd) = state(k);
+                    assert_eq!(arm.mass_matrix(&q), alone[k].0);
+                    assert_eq!(arm.other_effects(&q, &qd), alone[k].1);
+                }
+            });
+        }
+    });
+}
