@@ -17,54 +17,16 @@
 mod eval;
 mod parse;
 mod print;
+mod term;
 
 pub use eval::{EvalContext, TrigCache, sign};
 pub use print::{Notation, Printer};
+pub use term::{Angle, Freq, Key, Mono, Var, combine_freq};
 
 use crate::rational::Rat;
 use std::collections::BTreeMap;
 use std::collections::btree_map::Entry;
-
-/// A polynomial variable.
-///
-/// The order of the variants is the order factors are printed in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Var {
-    /// A model parameter or a derived constant (an atom such as `1/m1`), by symbol id.
-    Param(u16),
-    /// Position of prismatic joint `i` (0-based).
-    Q(u16),
-    /// Velocity of joint `i` (0-based).
-    Qd(u16),
-    /// `sign(qd_i)`, with sign(0) = 0 (Coulomb friction).
-    Sgn(u16),
-}
-
-/// An angle variable of the trigonometric basis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Angle {
-    /// Angle of revolute joint `i` (0-based).
-    Joint(u16),
-    /// A constant angle of the model (by constant-angle id), e.g. a twist of 0.3 rad.
-    Const(u16),
-}
-
-/// Integer combination of angles, sorted by angle, no zero entries.
-pub type Freq = Vec<(Angle, i32)>;
-
-/// A monomial: sorted variables with positive exponents.
-pub type Mono = Vec<(Var, u32)>;
-
-/// The non-coefficient part of a term: `mono * trig(k . phi)`.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct Key {
-    /// The angle combination; empty for a term without trigonometric factor.
-    pub k: Freq,
-    /// `sin` when true, `cos` otherwise (always false when `k` is empty).
-    pub sin: bool,
-    /// The polynomial factor.
-    pub mono: Mono,
-}
+use term::{combine, mono_mul, normalise};
 
 /// A canonical sum of terms. See the module documentation.
 #[derive(Clone, Default, PartialEq, Eq, Hash)]
@@ -76,72 +38,6 @@ impl std::fmt::Debug for Expr {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&Printer::anonymous(Notation::Code).expr(self))
     }
-}
-
-/// Negates `k` when its first entry is negative; returns whether it did.
-fn normalise(k: &mut Freq) -> bool {
-    match k.first() {
-        Some(&(_, c)) if c < 0 => {
-            for e in k.iter_mut() {
-                e.1 = -e.1;
-            }
-            true
-        }
-        _ => false,
-    }
-}
-
-/// `a + b` for angle combinations.
-pub fn combine_freq(a: &Freq, b: &Freq) -> Freq {
-    combine(a, b, 1)
-}
-
-/// `a + s * b` for sorted angle combinations.
-fn combine(a: &Freq, b: &Freq, s: i32) -> Freq {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
-            out.push(a[i]);
-            i += 1;
-        } else if i == a.len() || b[j].0 < a[i].0 {
-            out.push((b[j].0, s * b[j].1));
-            j += 1;
-        } else {
-            let c = a[i].1 + s * b[j].1;
-            if c != 0 {
-                out.push((a[i].0, c));
-            }
-            i += 1;
-            j += 1;
-        }
-    }
-    out
-}
-
-fn mono_mul(a: &Mono, b: &Mono) -> Mono {
-    if a.is_empty() {
-        return b.clone();
-    }
-    if b.is_empty() {
-        return a.clone();
-    }
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
-            out.push(a[i]);
-            i += 1;
-        } else if i == a.len() || b[j].0 < a[i].0 {
-            out.push(b[j]);
-            j += 1;
-        } else {
-            out.push((a[i].0, a[i].1 + b[j].1));
-            i += 1;
-            j += 1;
-        }
-    }
-    out
 }
 
 impl Expr {
