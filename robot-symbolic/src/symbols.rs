@@ -1,8 +1,9 @@
 //! The symbol table of one derivation: parameters and derived constants (polynomial
 //! symbols), constant angles of the trigonometric basis, and the joints. It is filled by
-//! [`crate::lowering`].
+//! [`crate::lowering`]; printing and parsing read its names through [`Names`].
 
-use crate::expr::{Angle, Expr, Var};
+pub use crate::expr::JointVar;
+use crate::expr::{Angle, Expr, Names, Var};
 use crate::model::{JointKind, PExpr};
 use std::collections::HashMap;
 
@@ -171,11 +172,31 @@ impl Symbols {
     }
 }
 
-/// A joint variable: an angle of the trigonometric basis or a polynomial variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum JointVar {
-    /// Revolute joint angle.
-    Angle(Angle),
-    /// Prismatic joint position.
-    Var(Var),
+impl Names for Symbols {
+    fn dof(&self) -> usize {
+        Symbols::dof(self)
+    }
+
+    fn joint_var(&self, i: usize) -> JointVar {
+        Symbols::joint_var(self, i)
+    }
+
+    fn symbol_name(&self, id: u16) -> &str {
+        &self.symbol(id).name
+    }
+
+    fn const_angle_name(&self, id: u16) -> &str {
+        &self.const_angle(id).name
+    }
+
+    fn find_symbol(&self, name: &str) -> Option<u16> {
+        self.find(name)
+    }
+
+    fn find_const_angle(&self, name: &str) -> Option<u16> {
+        self.angles
+            .iter()
+            .position(|a| a.name == name)
+            .map(|i| i as u16)
+    }
 }

@@ -1,8 +1,8 @@
 //! Link kinematics: each link's transform relative to the previous frame, from a DH row or
 //! a general frame.
 
-use super::vec3::{Mat3, Vec3, add, identity, mat_mul, mat_vec};
 use crate::expr::Expr;
+use crate::expr::vec3::{Mat3, Vec3, add, identity, mat_mul, mat_vec};
 use crate::lowering::{LoweredJoint, LoweredPlacement, Turn};
 use crate::model::{DhConvention, JointKind};
 

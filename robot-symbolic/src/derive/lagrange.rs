@@ -4,8 +4,8 @@
 //! (omega from R^T dR/dt), not from a recursion, so that this derivation is independent of
 //! the recursive Newton-Euler one it is checked against.
 
-use super::vec3::{Vec3, add, dot, mat_t_mul, mat_vec};
 use super::{Arm, Dynamics};
+use crate::expr::vec3::{Vec3, add, dot, mat_t_mul, mat_vec};
 use crate::expr::{Expr, Var};
 use crate::rational::Rat;
 

@@ -3,15 +3,14 @@
 pub mod kinematics;
 pub mod lagrange;
 pub mod newton_euler;
-pub mod vec3;
 
+use crate::expr::vec3::{self, Mat3, Vec3, add, dot, mat_vec};
 use crate::expr::{Expr, Var};
 use crate::lowering::{LoweredJoint, LoweredModel, LoweredTool, ParamMode, lower_model};
 use crate::model::Model;
 use crate::rational::Rat;
 use crate::symbols::{LowerError, Symbols};
 use kinematics::{LinkFrame, forward_chain, link_frame};
-use vec3::{Mat3, Vec3, add, dot, mat_vec};
 
 /// A model lowered to canonical expressions, ready for a derivation.
 #[derive(Clone, Debug)]

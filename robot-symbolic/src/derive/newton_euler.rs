@@ -6,8 +6,8 @@
 //! no gravity), V with qdd = 0 and no gravity, g at rest with the base accelerated against
 //! gravity.
 
-use super::vec3::{Vec3, add, cross, dot, mat_t_vec, mat_vec, scale, zero3};
 use super::{Arm, Dynamics};
+use crate::expr::vec3::{Vec3, add, cross, dot, mat_t_vec, mat_vec, scale, zero3};
 use crate::expr::{Expr, Var};
 use crate::model::JointKind;
 

@@ -15,11 +15,14 @@
 //! expressions is then structural equality: no sampling, no floating point.
 
 mod eval;
+mod names;
 mod parse;
 mod print;
 mod term;
+pub mod vec3;
 
 pub use eval::{EvalContext, TrigCache, sign};
+pub use names::{JointVar, Names};
 pub use print::{Notation, Printer};
 pub use term::{Angle, Freq, Key, Mono, Var, combine_freq};
 

@@ -6,10 +6,8 @@
 //! joint's angle only inside `cos`/`sin`; a prismatic joint's position anywhere), `qd1`..,
 //! `sign(qd1)`, `pi` inside angles. Division only by numbers, `^` only by integers.
 
-use super::{Angle, Expr, Freq, Var};
-use crate::model::JointKind;
+use super::{Angle, Expr, Freq, JointVar, Names, Var};
 use crate::rational::Rat;
-use crate::symbols::Symbols;
 
 #[derive(Clone, Debug, PartialEq)]
 enum Tok {
@@ -74,7 +72,7 @@ struct P<'a> {
     toks: Vec<Tok>,
     pos: usize,
     depth: usize,
-    sym: &'a Symbols,
+    names: &'a dyn Names,
 }
 
 /// Deepest nesting of parentheses and calls accepted.
@@ -247,7 +245,7 @@ impl P<'_> {
     }
 
     fn atom(&mut self) -> Result<Val, String> {
-        let n = self.sym.dof();
+        let n = self.names.dof();
         match self.peek().cloned() {
             Some(Tok::Num(s)) => {
                 self.pos += 1;
@@ -279,18 +277,16 @@ impl P<'_> {
                     return Ok(Val::E(Expr::var(Var::Qd(i as u16))));
                 }
                 if let Some(i) = joint_index(&id, "q", n) {
-                    return Ok(match self.sym.joints[i].kind {
-                        JointKind::Revolute => {
-                            Val::A(vec![(Angle::Joint(i as u16), Rat::ONE)], Rat::ZERO)
-                        }
-                        JointKind::Prismatic => Val::E(Expr::var(Var::Q(i as u16))),
+                    return Ok(match self.names.joint_var(i) {
+                        JointVar::Angle(a) => Val::A(vec![(a, Rat::ONE)], Rat::ZERO),
+                        JointVar::Var(v) => Val::E(Expr::var(v)),
                     });
                 }
-                if let Some(id) = self.sym.find(&id) {
+                if let Some(id) = self.names.find_symbol(&id) {
                     return Ok(Val::E(Expr::var(Var::Param(id))));
                 }
-                if let Some(a) = self.sym.const_angles().iter().position(|a| a.name == id) {
-                    return Ok(Val::A(vec![(Angle::Const(a as u16), Rat::ONE)], Rat::ZERO));
+                if let Some(a) = self.names.find_const_angle(&id) {
+                    return Ok(Val::A(vec![(Angle::Const(a), Rat::ONE)], Rat::ZERO));
                 }
                 Err(format!("unknown name `{id}`"))
             }
@@ -332,13 +328,14 @@ impl P<'_> {
 }
 
 impl Expr {
-    /// Parses an expression over a model's parameters and state (see the module docs).
-    pub fn parse(text: &str, symbols: &Symbols) -> Result<Expr, String> {
+    /// Parses an expression over a model's parameters and state (see the module docs), with
+    /// the names of `names` (a [`crate::Symbols`], say).
+    pub fn parse(text: &str, names: &dyn Names) -> Result<Expr, String> {
         let mut p = P {
             toks: lex(text)?,
             pos: 0,
             depth: 0,
-            sym: symbols,
+            names,
         };
         let v = p.sum()?;
         if p.pos != p.toks.len() {

@@ -1,9 +1,8 @@
 //! Printing canonical expressions: the lecture's notation, LaTeX, and a code syntax that
 //! parses back.
 
-use super::{Angle, Expr, Key, Var};
+use super::{Angle, Expr, Key, Names, Var};
 use crate::rational::Rat;
-use crate::symbols::Symbols;
 use std::fmt::Write;
 
 /// How to print.
@@ -19,7 +18,7 @@ pub enum Notation {
 
 /// Prints expressions with the names of a model's symbols.
 pub struct Printer<'a> {
-    symbols: Option<&'a Symbols>,
+    names: Option<&'a dyn Names>,
     notation: Notation,
 }
 
@@ -63,10 +62,10 @@ fn latex_name(name: &str) -> String {
 }
 
 impl<'a> Printer<'a> {
-    /// A printer using the model's names.
-    pub fn new(symbols: &'a Symbols, notation: Notation) -> Printer<'a> {
+    /// A printer using the model's names (a [`crate::Symbols`], say).
+    pub fn new(names: &'a dyn Names, notation: Notation) -> Printer<'a> {
         Printer {
-            symbols: Some(symbols),
+            names: Some(names),
             notation,
         }
     }
@@ -74,14 +73,14 @@ impl<'a> Printer<'a> {
     /// A printer without names (symbols print as `p0`, `p1`, ...).
     pub fn anonymous(notation: Notation) -> Printer<'static> {
         Printer {
-            symbols: None,
+            names: None,
             notation,
         }
     }
 
     fn param_name(&self, id: u16) -> String {
-        match self.symbols {
-            Some(s) => s.symbol(id).name.clone(),
+        match self.names {
+            Some(n) => n.symbol_name(id).to_owned(),
             None => format!("p{id}"),
         }
     }
@@ -93,8 +92,8 @@ impl<'a> Printer<'a> {
                 _ => format!("q{}", i + 1),
             },
             Angle::Const(i) => {
-                let name = match self.symbols {
-                    Some(s) => s.const_angle(i).name.clone(),
+                let name = match self.names {
+                    Some(n) => n.const_angle_name(i).to_owned(),
                     None => format!("phi{i}"),
                 };
                 match self.notation {

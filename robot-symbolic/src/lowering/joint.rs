@@ -336,7 +336,7 @@ fn lower_frame(
             // The slide q u, in the previous frame: R_fixed u q.
             let mut slide = axis.clone().map(|c| c.mul(&q));
             for t in fixed.iter().rev() {
-                slide = crate::derive::vec3::mat_vec(&t.matrix(), &slide);
+                slide = crate::expr::vec3::mat_vec(&t.matrix(), &slide);
             }
             let origin = [0, 1, 2].map(|k| &xyz[k] + &slide[k]);
             (Vec::new(), origin)
