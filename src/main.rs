@@ -24,7 +24,7 @@ fn main() -> ExitCode {
                 }
                 _ => eprintln!("robot-sim: error: {text}"),
             }
-            ExitCode::from(e.code)
+            ExitCode::from(e.code())
         }
     }
 }

@@ -8,37 +8,67 @@ use std::collections::HashMap;
 pub struct CliError {
     /// What went wrong and where.
     pub message: String,
-    /// Process exit code: 2 for bad input, 1 for a run that failed.
-    pub code: u8,
+    /// Which kind of failure: decides the exit code.
+    pub kind: ErrorKind,
+}
+
+/// The kinds of failure, each with its exit code ([`ErrorKind::code`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Bad input: a model file, a number, a flag (exit code 2; nothing was written).
+    Input,
+    /// The input was valid but the run failed, e.g. blew up (exit code 1).
+    Run,
+    /// An output could not be written: a file, a folder, standard output (exit code 1).
+    Output,
+    /// A signal stopped the run (exit code 130, as a shell reports SIGINT).
+    Interrupted,
+}
+
+impl ErrorKind {
+    /// The process exit code.
+    pub fn code(self) -> u8 {
+        match self {
+            ErrorKind::Input => 2,
+            ErrorKind::Run | ErrorKind::Output => 1,
+            ErrorKind::Interrupted => 130,
+        }
+    }
 }
 
 impl CliError {
-    /// Bad input: a model file, a number, a flag (exit code 2; nothing was written).
-    pub fn input(message: impl Into<String>) -> CliError {
+    /// An error of this kind.
+    pub fn new(kind: ErrorKind, message: impl Into<String>) -> CliError {
         CliError {
             message: message.into(),
-            code: 2,
+            kind,
         }
     }
 
-    /// The input was valid but the run failed, e.g. blew up (exit code 1).
+    /// Bad input (exit code 2; nothing was written).
+    pub fn input(message: impl Into<String>) -> CliError {
+        CliError::new(ErrorKind::Input, message)
+    }
+
+    /// The input was valid but the run failed (exit code 1).
     pub fn run_failed(message: impl Into<String>) -> CliError {
-        CliError {
-            message: message.into(),
-            code: 1,
-        }
+        CliError::new(ErrorKind::Run, message)
+    }
+
+    /// Writing an output failed (exit code 1).
+    pub fn output(message: impl Into<String>) -> CliError {
+        CliError::new(ErrorKind::Output, message)
+    }
+
+    /// The process exit code.
+    pub fn code(&self) -> u8 {
+        self.kind.code()
     }
 }
 
 impl std::fmt::Display for CliError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.message)
-    }
-}
-
-impl From<String> for CliError {
-    fn from(s: String) -> Self {
-        CliError::input(s)
     }
 }
 
@@ -112,5 +142,14 @@ mod tests {
         );
         assert!(settings(&["m1".into()]).is_err());
         assert_eq!(settings(&["m1=3".into()]).unwrap()["m1"], 3.0);
+    }
+
+    #[test]
+    fn kinds_have_their_exit_codes() {
+        assert_eq!(CliError::input("x").code(), 2);
+        assert_eq!(CliError::run_failed("x").code(), 1);
+        assert_eq!(CliError::output("x").code(), 1);
+        assert_eq!(CliError::new(ErrorKind::Interrupted, "x").code(), 130);
+        assert_eq!(list("1", 2, "--q").unwrap_err().kind, ErrorKind::Input);
     }
 }

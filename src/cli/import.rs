@@ -31,7 +31,7 @@ pub fn run(a: &ImportArgs) -> Result<(), CliError> {
         None => print_stdout(&text),
         Some(path) => {
             let fail = |e: std::io::Error| {
-                CliError::run_failed(format!("cannot write `{}`: {e}", path.display()))
+                CliError::output(format!("cannot write `{}`: {e}", path.display()))
             };
             robot_runtime::atomic::write_atomically(
                 path,

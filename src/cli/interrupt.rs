@@ -2,7 +2,7 @@
 //! output files), the staging folder is removed and `--out` keeps the previous run. A
 //! second signal ends the process at once.
 
-use super::args::CliError;
+use super::args::{CliError, ErrorKind};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
@@ -33,10 +33,10 @@ pub fn requested() -> bool {
 
 /// The error of an interrupted run (exit code 130, as a shell reports SIGINT).
 pub fn error(out: &std::path::Path) -> CliError {
-    CliError {
-        message: format!("interrupted; `{}` is left as it was", out.display()),
-        code: 130,
-    }
+    CliError::new(
+        ErrorKind::Interrupted,
+        format!("interrupted; `{}` is left as it was", out.display()),
+    )
 }
 
 /// `Err` if a signal asked the run to stop.

@@ -207,7 +207,7 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
             }
         }
         let text =
-            serde_json::to_string_pretty(&list).map_err(|e| CliError::input(e.to_string()))?;
+            serde_json::to_string_pretty(&list).map_err(|e| CliError::output(e.to_string()))?;
         say!("{text}");
         return Ok(());
     }

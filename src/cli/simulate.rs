@@ -793,9 +793,9 @@ pub(super) fn units(model: &Model) -> (&'static str, &'static str) {
     }
 }
 
-/// An output that could not be written: the run failed (exit code 1), not the input.
+/// An output that could not be written (exit code 1), not the input.
 pub(super) fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::run_failed(format!("cannot write `{}`: {e}", path.display()))
+    CliError::output(format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// The points to draw at every `stride`-th sample: the base origin, then every link
@@ -1198,7 +1198,7 @@ fn execute<const N: usize, D: Dynamics<N>>(
     });
     let path = out.join("summary.json");
     let text =
-        serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
+        serde_json::to_string_pretty(&summary).map_err(|e| CliError::output(e.to_string()))? + "\n";
     let fail = |e| stage.failed("summary.json", e);
     robot_sim::atomic::write_atomically(
         &path,

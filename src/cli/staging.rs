@@ -39,7 +39,7 @@ impl Staging {
         let dir = beside(target, "staging");
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).map_err(|e| {
-            CliError::run_failed(format!(
+            CliError::output(format!(
                 "cannot create the staging folder `{}` for `{}`: {e}",
                 dir.display(),
                 target.display()
@@ -59,7 +59,7 @@ impl Staging {
 
     /// An I/O failure on output `name`: exit code 1, naming the file as the user knows it.
     pub fn failed(&self, name: &str, e: impl std::fmt::Display) -> CliError {
-        CliError::run_failed(format!(
+        CliError::output(format!(
             "cannot write `{}`: {e}; `{}` is left as it was",
             self.target.join(name).display(),
             self.target.display()
@@ -69,7 +69,7 @@ impl Staging {
     /// Moves the staged outputs into place.
     pub fn commit(mut self) -> Result<(), CliError> {
         let fail = |what: &str, e: std::io::Error| {
-            CliError::run_failed(format!("cannot {what} `{}`: {e}", self.target.display()))
+            CliError::output(format!("cannot {what} `{}`: {e}", self.target.display()))
         };
         let only_outputs = match std::fs::read_dir(&self.target) {
             Err(_) => None,

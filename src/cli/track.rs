@@ -850,7 +850,7 @@ fn execute<const N: usize, D: Dynamics<N> + Clone>(
     });
     let spath = out.join("summary.json");
     let text =
-        serde_json::to_string_pretty(&summary).map_err(|e| CliError::input(e.to_string()))? + "\n";
+        serde_json::to_string_pretty(&summary).map_err(|e| CliError::output(e.to_string()))? + "\n";
     let fail = |e| stage.failed("summary.json", e);
     robot_sim::atomic::write_atomically(
         &spath,
