@@ -342,10 +342,31 @@ fn predicate(name: &str) -> Option<Unary> {
     })
 }
 
+/// How a live node is emitted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Step {
+    /// As its operation.
+    Node,
+    /// A product used once, by a sum or difference: emitted with it ([`Step::Fused`]).
+    Absorbed,
+    /// A sum or difference with a product operand `a * b`, and its other operand `c`.
+    Fused(Fusion, Id, Id, Id),
+}
+
+/// Which of the fused instructions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fusion {
+    MulAdd,
+    AddMul,
+    MulSub,
+    SubMul,
+}
+
 /// Assigns registers: constants and inputs keep theirs, every other value gets one that
-/// is free again after its last use. `None` if more registers than a [`Reg`] can name.
+/// is free again after its last use; a product used once by a sum or difference is fused
+/// with it. `None` if more registers than a [`Reg`] can name.
 fn emit(ops: &[Op], outputs: &[Id]) -> Option<Tape> {
-    // What the outputs need, and where each value is last used.
+    // What the outputs need, and how often each value is used.
     let mut live = vec![false; ops.len()];
     for &id in outputs {
         live[id] = true;
@@ -357,9 +378,50 @@ fn emit(ops: &[Op], outputs: &[Id]) -> Option<Tape> {
             }
         }
     }
-    let mut last_use = vec![0_usize; ops.len()];
-    for (id, op) in ops.iter().enumerate().filter(|(id, _)| live[*id]) {
+    let mut uses = vec![0_usize; ops.len()];
+    for (_, op) in ops.iter().enumerate().filter(|(id, _)| live[*id]) {
         for a in operands(op) {
+            uses[a] += 1;
+        }
+    }
+    for &id in outputs {
+        uses[id] += 1;
+    }
+    // Products used once, by a sum or difference, go with it.
+    let mut steps = vec![Step::Node; ops.len()];
+    let product = |m: Id| match ops[m] {
+        Op::Binary(Binary::Mul, a, b) if uses[m] == 1 => Some((a, b)),
+        _ => None,
+    };
+    for (id, op) in ops.iter().enumerate().filter(|(id, _)| live[*id]) {
+        let fused = match *op {
+            Op::Binary(Binary::Add, x, y) => match (product(x), product(y)) {
+                (_, Some((a, b))) => Some((Fusion::AddMul, y, a, b, x)),
+                (Some((a, b)), None) => Some((Fusion::MulAdd, x, a, b, y)),
+                (None, None) => None,
+            },
+            Op::Binary(Binary::Sub, x, y) => match (product(x), product(y)) {
+                (_, Some((a, b))) => Some((Fusion::SubMul, y, a, b, x)),
+                (Some((a, b)), None) => Some((Fusion::MulSub, x, a, b, y)),
+                (None, None) => None,
+            },
+            _ => None,
+        };
+        if let Some((kind, m, a, b, c)) = fused {
+            steps[m] = Step::Absorbed;
+            steps[id] = Step::Fused(kind, a, b, c);
+        }
+    }
+    let args = |id: Id| match steps[id] {
+        Step::Node => operands(&ops[id]),
+        Step::Absorbed => Vec::new(),
+        Step::Fused(_, a, b, c) => vec![a, b, c],
+    };
+    let emitted = |id: &Id| live[*id] && steps[*id] != Step::Absorbed;
+    // Where each value is last used.
+    let mut last_use = vec![0_usize; ops.len()];
+    for id in (0..ops.len()).filter(emitted) {
+        for a in args(id) {
             last_use[a] = id;
         }
     }
@@ -376,8 +438,8 @@ fn emit(ops: &[Op], outputs: &[Id]) -> Option<Tape> {
         initial.push(value);
         Some(r)
     };
-    for (id, op) in ops.iter().enumerate().filter(|(id, _)| live[*id]) {
-        let args = operands(op);
+    for id in (0..ops.len()).filter(emitted) {
+        let args = args(id);
         // Operands used for the last time free their registers before the result takes
         // one: an instruction reads its operands before it writes.
         for (k, &a) in args.iter().enumerate() {
@@ -386,7 +448,7 @@ fn emit(ops: &[Op], outputs: &[Id]) -> Option<Tape> {
                 free.push(reg[a]);
             }
         }
-        reg[id] = match *op {
+        reg[id] = match ops[id] {
             Op::Const(bits) => next(&mut initial, f64::from_bits(bits))?,
             Op::Input(input) => {
                 let r = next(&mut initial, 0.0)?;
@@ -400,21 +462,25 @@ fn emit(ops: &[Op], outputs: &[Id]) -> Option<Tape> {
         };
         let dst = reg[id];
         let r = |x: Id| reg[x];
-        match *op {
-            Op::Unary(op, a) => code.push(Instr::Unary { op, dst, a: r(a) }),
-            Op::Binary(op, a, b) => code.push(Instr::Binary {
-                op,
-                dst,
-                a: r(a),
-                b: r(b),
-            }),
-            Op::Select(c, a, b) => code.push(Instr::Select {
+        match (steps[id], ops[id]) {
+            (Step::Fused(kind, a, b, c), _) => {
+                let (a, b, c) = (r(a), r(b), r(c));
+                code.push(match kind {
+                    Fusion::MulAdd => Instr::MulAdd { dst, a, b, c },
+                    Fusion::AddMul => Instr::AddMul { dst, a, b, c },
+                    Fusion::MulSub => Instr::MulSub { dst, a, b, c },
+                    Fusion::SubMul => Instr::SubMul { dst, a, b, c },
+                });
+            }
+            (_, Op::Unary(op, a)) => code.push(Instr::unary(op, dst, r(a))),
+            (_, Op::Binary(op, a, b)) => code.push(Instr::binary(op, dst, r(a), r(b))),
+            (_, Op::Select(c, a, b)) => code.push(Instr::Select {
                 dst,
                 cond: r(c),
                 a: r(a),
                 b: r(b),
             }),
-            Op::Const(_) | Op::Input(_) => {}
+            (_, Op::Const(_) | Op::Input(_)) => {}
         }
     }
     let outputs = outputs.iter().map(|&id| reg[id]).collect();

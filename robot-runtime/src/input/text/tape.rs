@@ -160,9 +160,70 @@ impl Binary {
     }
 }
 
-/// One instruction: registers in, one register out.
+/// One instruction: registers in, one register out. The commonest operations have
+/// instructions of their own (one dispatch instead of two).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Instr {
+    Add {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Sub {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Mul {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    Div {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+    },
+    /// `a * b + c`: a product and the sum it is used in (each rounded, as evalexpr does).
+    MulAdd {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
+    /// `c + a * b`.
+    AddMul {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
+    /// `a * b - c`.
+    MulSub {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
+    /// `c - a * b`.
+    SubMul {
+        dst: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
+    Neg {
+        dst: Reg,
+        a: Reg,
+    },
+    Sin {
+        dst: Reg,
+        a: Reg,
+    },
+    Cos {
+        dst: Reg,
+        a: Reg,
+    },
     Unary {
         op: Unary,
         dst: Reg,
@@ -181,6 +242,49 @@ pub(super) enum Instr {
         a: Reg,
         b: Reg,
     },
+}
+
+impl Instr {
+    /// `dst = op(a)`.
+    pub(super) fn unary(op: Unary, dst: Reg, a: Reg) -> Instr {
+        match op {
+            Unary::Neg => Instr::Neg { dst, a },
+            Unary::Sin => Instr::Sin { dst, a },
+            Unary::Cos => Instr::Cos { dst, a },
+            _ => Instr::Unary { op, dst, a },
+        }
+    }
+
+    /// `dst = op(a, b)`.
+    pub(super) fn binary(op: Binary, dst: Reg, a: Reg, b: Reg) -> Instr {
+        match op {
+            Binary::Add => Instr::Add { dst, a, b },
+            Binary::Sub => Instr::Sub { dst, a, b },
+            Binary::Mul => Instr::Mul { dst, a, b },
+            Binary::Div => Instr::Div { dst, a, b },
+            _ => Instr::Binary { op, dst, a, b },
+        }
+    }
+
+    /// Every register the instruction names.
+    fn registers(&self) -> Vec<Reg> {
+        match *self {
+            Instr::Add { dst, a, b }
+            | Instr::Sub { dst, a, b }
+            | Instr::Mul { dst, a, b }
+            | Instr::Div { dst, a, b }
+            | Instr::Binary { dst, a, b, .. } => vec![dst, a, b],
+            Instr::MulAdd { dst, a, b, c }
+            | Instr::AddMul { dst, a, b, c }
+            | Instr::MulSub { dst, a, b, c }
+            | Instr::SubMul { dst, a, b, c } => vec![dst, a, b, c],
+            Instr::Neg { dst, a }
+            | Instr::Sin { dst, a }
+            | Instr::Cos { dst, a }
+            | Instr::Unary { dst, a, .. } => vec![dst, a],
+            Instr::Select { dst, cond, a, b } => vec![dst, cond, a, b],
+        }
+    }
 }
 
 /// Most registers of a program that runs on the stack (a power of two).
@@ -227,10 +331,12 @@ pub(super) struct Tape {
     /// The register file before an evaluation: the constants in their registers, zero in
     /// the others (copied whole for a large program).
     initial: Vec<f64>,
-    /// The constants that are not `+0.0`, each set in its register first (small programs).
-    constants: Vec<(Reg, f64)>,
-    /// The inputs, each loaded into its register first.
-    loads: Vec<(Reg, Input)>,
+    /// The first [`SMALL`] registers of `initial`, zero beyond (small programs copy a
+    /// prefix of this, of fixed size).
+    small: [f64; SMALL],
+    /// The inputs, each loaded into its register first: (register, (source, index)) with
+    /// the sources t, q, qd, g.
+    loads: Vec<(Reg, (u8, u16))>,
     /// The instructions, in order.
     code: Vec<Instr>,
     /// The register of each joint's torque (a joint left to evalexpr gets one holding 0).
@@ -250,19 +356,26 @@ impl Tape {
         let ok = |r: Reg| usize::from(r) < size;
         let fine = loads.iter().all(|&(r, _)| ok(r))
             && outputs.iter().all(|&r| ok(r))
-            && code.iter().all(|i| match *i {
-                Instr::Unary { dst, a, .. } => ok(dst) && ok(a),
-                Instr::Binary { dst, a, b, .. } => ok(dst) && ok(a) && ok(b),
-                Instr::Select { dst, cond, a, b } => ok(dst) && ok(cond) && ok(a) && ok(b),
-            });
+            && code.iter().all(|i| i.registers().into_iter().all(ok));
         assert!(fine, "torque tape: a register beyond the program's {size}");
-        let constants = (0..size)
-            .filter(|&r| initial[r].to_bits() != 0)
-            .map(|r| (r as Reg, initial[r]))
+        let mut small = [0.0; SMALL];
+        let prefix = size.min(SMALL);
+        small[..prefix].copy_from_slice(&initial[..prefix]);
+        let loads = loads
+            .into_iter()
+            .map(|(r, input)| {
+                let source = match input {
+                    Input::T => (0, 0),
+                    Input::Q(i) => (1, i),
+                    Input::Qd(i) => (2, i),
+                    Input::G(i) => (3, i),
+                };
+                (r, source)
+            })
             .collect();
         Tape {
             initial,
-            constants,
+            small,
             loads,
             code,
             outputs,
@@ -296,11 +409,11 @@ impl Tape {
         qd: &SVector<f64, N>,
         g: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        // The smallest register file that holds the program, zeroed.
+        // The smallest register file that holds the program, as it starts.
         match self.initial.len() {
-            0..=8 => self.run_small(&mut [0.0; 8], t, q, qd, g),
-            9..=16 => self.run_small(&mut [0.0; 16], t, q, qd, g),
-            17..=SMALL => self.run_small(&mut [0.0; SMALL], t, q, qd, g),
+            0..=8 => self.run_small::<8, N>(t, q, qd, g),
+            9..=16 => self.run_small::<16, N>(t, q, qd, g),
+            17..=SMALL => self.run_small::<SMALL, N>(t, q, qd, g),
             _ => SVector::zeros(),
         }
     }
@@ -308,16 +421,14 @@ impl Tape {
     #[inline(always)]
     fn run_small<const R: usize, const N: usize>(
         &self,
-        regs: &mut [f64; R],
         t: f64,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         g: &SVector<f64, N>,
     ) -> SVector<f64, N> {
-        for &(r, v) in &self.constants {
-            regs.set(r, v);
-        }
-        self.run(regs, t, q, qd, g)
+        let mut regs = [0.0; R];
+        regs.copy_from_slice(&self.small[..R]);
+        self.run(&mut regs, t, q, qd, g)
     }
 
     /// Evaluates any program (a large one in the thread's buffer).
@@ -349,17 +460,33 @@ impl Tape {
         g: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         assert_eq!(self.outputs.len(), N, "torque tape of another arm size");
-        for &(r, input) in &self.loads {
-            let v = match input {
-                Input::T => t,
-                Input::Q(i) => q[usize::from(i)],
-                Input::Qd(i) => qd[usize::from(i)],
-                Input::G(i) => g[usize::from(i)],
-            };
-            regs.set(r, v);
+        // The inputs by (source, index), read without a branch per input.
+        let time = [t];
+        let sources: [&[f64]; 4] = [&time, q.as_slice(), qd.as_slice(), g.as_slice()];
+        for &(r, (source, i)) in &self.loads {
+            regs.set(r, sources[usize::from(source) % 4][usize::from(i)]);
         }
         for instr in &self.code {
             match *instr {
+                Instr::Add { dst, a, b } => regs.set(dst, regs.get(a) + regs.get(b)),
+                Instr::Sub { dst, a, b } => regs.set(dst, regs.get(a) - regs.get(b)),
+                Instr::Mul { dst, a, b } => regs.set(dst, regs.get(a) * regs.get(b)),
+                Instr::Div { dst, a, b } => regs.set(dst, regs.get(a) / regs.get(b)),
+                Instr::MulAdd { dst, a, b, c } => {
+                    regs.set(dst, regs.get(a) * regs.get(b) + regs.get(c));
+                }
+                Instr::AddMul { dst, a, b, c } => {
+                    regs.set(dst, regs.get(c) + regs.get(a) * regs.get(b));
+                }
+                Instr::MulSub { dst, a, b, c } => {
+                    regs.set(dst, regs.get(a) * regs.get(b) - regs.get(c));
+                }
+                Instr::SubMul { dst, a, b, c } => {
+                    regs.set(dst, regs.get(c) - regs.get(a) * regs.get(b));
+                }
+                Instr::Neg { dst, a } => regs.set(dst, -regs.get(a)),
+                Instr::Sin { dst, a } => regs.set(dst, regs.get(a).sin()),
+                Instr::Cos { dst, a } => regs.set(dst, regs.get(a).cos()),
                 Instr::Unary { op, dst, a } => regs.set(dst, op.apply(regs.get(a))),
                 Instr::Binary { op, dst, a, b } => {
                     let v = op.apply(regs.get(a), regs.get(b));

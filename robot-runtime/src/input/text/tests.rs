@@ -104,6 +104,8 @@ fn compiled_texts_give_the_trees_values_bit_for_bit() {
          + q1*1.09 + q1*1.10 + q1*1.11 + q1*1.12 + q1*1.13 + q1*1.14 + q1*1.15 + q1*1.16 \
          + q1*1.17 + q1*1.18 + q1*1.19 + q1*1.20 + q1*1.21 + q1*1.22 + q1*1.23 + q1*1.24 \
          + q1*1.25 + q1*1.26 + q1*1.27 + q1*1.28 + q1*1.29 + q1*1.30 + q1*1.31 + q1*1.32",
+        "q1*qd1 + t - (t + q1*qd1) + (q1*qd1 - t) * (t - q1*qd2)",
+        "q1*qd1 + q1*qd1 - q1*q2*qd1 + qd1*qd2 - qd2*q1*t",
         "((((q1))))",
         "0",
         "qd2",
@@ -144,8 +146,8 @@ fn programs_of_every_register_file_size_agree() {
 #[test]
 fn joints_share_their_subexpressions() {
     let input = ExprTorque::<2>::parse(&["2*sin(t) - 0.5*qd1", "2*sin(t) - 0.5*qd2"]).unwrap();
-    // sin(t) and 2*sin(t) once; 0.5*qd_i and the difference per joint.
-    assert_eq!(input.tape.len(), 6);
+    // sin(t) and 2*sin(t) once; per joint the difference with 0.5*qd_i fused into one.
+    assert_eq!(input.tape.len(), 4);
     assert!(input.tape.is_small());
     assert!(input.by_tree.is_empty());
     // Constants are folded.
