@@ -12,10 +12,11 @@ use std::collections::{BTreeMap, HashMap};
 /// A polynomial in the parameters: (coefficient, parameter monomial) pairs.
 type ParamPoly = Vec<(Rat, Mono)>;
 
-/// Lowers the expressions of one derivation into a builder.
-pub struct Lowerer<'a> {
+/// Lowers canonical expressions (those of one derivation) into program nodes: the stage
+/// after [`crate::lowering::CanonicalLowering`], which lowers model expressions into them.
+pub struct ProgramLowering<'a> {
     /// The program under construction.
-    pub b: Builder,
+    pub builder: Builder,
     syms: &'a Symbols,
     /// Node of each symbol (parameter, derived constant), built on first use.
     sym_nodes: HashMap<u16, Id>,
@@ -26,7 +27,7 @@ pub struct Lowerer<'a> {
     /// Folded parameter values by name (folded mode).
     folded: HashMap<String, f64>,
     /// Build angle combinations by angle addition from single-angle sin_cos (see
-    /// [`Lowerer::choose_trig`]) rather than one call per combination.
+    /// [`ProgramLowering::choose_trig`]) rather than one call per combination.
     angle_addition: bool,
 }
 
@@ -90,9 +91,9 @@ fn rat_content(coefs: &[Rat]) -> Rat {
     }
 }
 
-impl<'a> Lowerer<'a> {
+impl<'a> ProgramLowering<'a> {
     /// A lowerer for expressions over `syms`, with a fresh builder.
-    pub fn new(syms: &'a Symbols) -> Lowerer<'a> {
+    pub fn new(syms: &'a Symbols) -> ProgramLowering<'a> {
         let params: Vec<String> = syms
             .symbols()
             .iter()
@@ -104,8 +105,8 @@ impl<'a> Lowerer<'a> {
             .enumerate()
             .map(|(i, n)| (n.clone(), i as u16))
             .collect();
-        Lowerer {
-            b: Builder::new(params, syms.dof()),
+        ProgramLowering {
+            builder: Builder::new(params, syms.dof()),
             syms,
             sym_nodes: HashMap::new(),
             angle_nodes: HashMap::new(),
@@ -138,19 +139,19 @@ impl<'a> Lowerer<'a> {
             PExpr::Num(s) => {
                 let v = Rat::parse_decimal(s)
                     .map_or_else(|| s.parse().unwrap_or(f64::NAN), |r| r.to_f64());
-                self.b.lit(v)
+                self.builder.lit(v)
             }
-            PExpr::Pi => self.b.lit(std::f64::consts::PI),
+            PExpr::Pi => self.builder.lit(std::f64::consts::PI),
             PExpr::Param(name) => match self.param_index.get(name) {
-                Some(&i) => self.b.push(Op::Param(i)),
+                Some(&i) => self.builder.push(Op::Param(i)),
                 // Validation guarantees every name is a parameter; folded ones are values.
                 None => self
-                    .b
+                    .builder
                     .lit(self.folded.get(name).copied().unwrap_or(f64::NAN)),
             },
             PExpr::Neg(a) => {
                 let a = self.pexpr(a);
-                self.b.neg(a)
+                self.builder.neg(a)
             }
             PExpr::Add(a, c)
             | PExpr::Sub(a, c)
@@ -158,7 +159,7 @@ impl<'a> Lowerer<'a> {
             | PExpr::Div(a, c)
             | PExpr::Pow(a, c) => {
                 let (x, y) = (self.pexpr(a), self.pexpr(c));
-                self.b.push(match e {
+                self.builder.push(match e {
                     PExpr::Add(..) => Op::Add(x, y),
                     PExpr::Sub(..) => Op::Sub(x, y),
                     PExpr::Mul(..) => Op::Mul(x, y),
@@ -168,7 +169,7 @@ impl<'a> Lowerer<'a> {
             }
             PExpr::Call(f, a) => {
                 let x = self.pexpr(a);
-                self.b.push(match f {
+                self.builder.push(match f {
                     Func::Sin => Op::Sin(x),
                     Func::Cos => Op::Cos(x),
                     Func::Tan => Op::Tan(x),
@@ -185,11 +186,13 @@ impl<'a> Lowerer<'a> {
         }
         let sym = self.syms.symbol(id);
         let n = match &sym.kind {
-            SymbolKind::Parameter { .. } => self.b.push(Op::Param(self.param_index[&sym.name])),
+            SymbolKind::Parameter { .. } => {
+                self.builder.push(Op::Param(self.param_index[&sym.name]))
+            }
             SymbolKind::Derived(def) => {
                 let def = def.clone();
                 let n = self.pexpr(&def);
-                self.b.name(n, derived_name(&def));
+                self.builder.name(n, derived_name(&def));
                 n
             }
         };
@@ -212,12 +215,12 @@ impl<'a> Lowerer<'a> {
     fn var(&mut self, v: Var) -> Id {
         match v {
             Var::Param(id) => self.symbol(id),
-            Var::Q(i) => self.b.push(Op::Q(i)),
-            Var::Qd(i) => self.b.push(Op::Qd(i)),
+            Var::Q(i) => self.builder.push(Op::Q(i)),
+            Var::Qd(i) => self.builder.push(Op::Qd(i)),
             Var::Sgn(i) => {
-                let qd = self.b.push(Op::Qd(i));
-                let s = self.b.push(Op::Sign(qd));
-                self.b.name(s, format!("sgn{}", i + 1));
+                let qd = self.builder.push(Op::Qd(i));
+                let s = self.builder.push(Op::Sign(qd));
+                self.builder.name(s, format!("sgn{}", i + 1));
                 s
             }
         }
@@ -248,23 +251,23 @@ impl<'a> Lowerer<'a> {
             let x = self.var(v);
             let mut pw = x;
             for _ in 1..e {
-                pw = self.b.mul(pw, x);
+                pw = self.builder.mul(pw, x);
             }
             if e > 1 {
                 let name = self.mono_name(&m[i..=i].to_vec());
-                self.b.name(pw, name);
+                self.builder.name(pw, name);
             }
             acc = Some(match acc {
                 None => pw,
                 Some(a) => {
-                    let n = self.b.mul(a, pw);
+                    let n = self.builder.mul(a, pw);
                     let name = self.mono_name(&m[..=i].to_vec());
-                    self.b.name(n, name);
+                    self.builder.name(n, name);
                     n
                 }
             });
         }
-        acc.unwrap_or_else(|| self.b.lit(1.0))
+        acc.unwrap_or_else(|| self.builder.lit(1.0))
     }
 
     /// `|c| * x`, with the sign returned: (negative, node).
@@ -273,8 +276,8 @@ impl<'a> Lowerer<'a> {
         let n = if abs.is_one() {
             x
         } else {
-            let l = self.b.lit(abs.to_f64());
-            self.b.mul(l, x)
+            let l = self.builder.lit(abs.to_f64());
+            self.builder.mul(l, x)
         };
         (c.is_negative(), n)
     }
@@ -284,18 +287,18 @@ impl<'a> Lowerer<'a> {
         let Some(first) = terms.iter().position(|t| !t.0) else {
             let pos: Vec<_> = terms.iter().map(|&(_, x)| (false, x)).collect();
             if pos.is_empty() {
-                return self.b.lit(0.0);
+                return self.builder.lit(0.0);
             }
             let s = self.signed_sum(&pos);
-            return self.b.neg(s);
+            return self.builder.neg(s);
         };
         let mut acc = terms[first].1;
         for (i, &(neg, x)) in terms.iter().enumerate() {
             if i != first {
                 acc = if neg {
-                    self.b.sub(acc, x)
+                    self.builder.sub(acc, x)
                 } else {
-                    self.b.add(acc, x)
+                    self.builder.add(acc, x)
                 };
             }
         }
@@ -317,16 +320,17 @@ impl<'a> Lowerer<'a> {
         }
         let sum = self.signed_sum(&terms);
         let f = self.mono(&common);
-        let prod = self.b.mul(f, sum);
+        let prod = self.builder.mul(f, sum);
         if !common.is_empty() && poly.len() > 1 {
-            self.b.name(prod, format!("k_{}", self.mono_name(&common)));
+            self.builder
+                .name(prod, format!("k_{}", self.mono_name(&common)));
         }
         self.scaled(&r, prod)
     }
 
     /// The node of `cos(k . phi)` or `sin(k . phi)`.
     ///
-    /// With angle addition (see [`Lowerer::choose_trig`]) only single angles call sin/cos
+    /// With angle addition (see [`ProgramLowering::choose_trig`]) only single angles call sin/cos
     /// (one fused `sin_cos` each) and every combination is built from them by the formulas, peeling one unit of the last angle
     /// at a time: `cos(r + a) = cos r cos a - sin r sin a`, `sin(r + a) = sin r cos a +
     /// cos r sin a`. Shared prefixes are shared (the builder hash-conses), so an arm with
@@ -351,24 +355,24 @@ impl<'a> Lowerer<'a> {
         let (cr, sr) = (self.trig(&rest, false), self.trig(&rest, true));
         let node = match (sin, step > 0) {
             (false, true) => {
-                let (x, y) = (self.b.mul(cr, ca), self.b.mul(sr, sa));
-                self.b.sub(x, y)
+                let (x, y) = (self.builder.mul(cr, ca), self.builder.mul(sr, sa));
+                self.builder.sub(x, y)
             }
             (false, false) => {
-                let (x, y) = (self.b.mul(cr, ca), self.b.mul(sr, sa));
-                self.b.add(x, y)
+                let (x, y) = (self.builder.mul(cr, ca), self.builder.mul(sr, sa));
+                self.builder.add(x, y)
             }
             (true, true) => {
-                let (x, y) = (self.b.mul(sr, ca), self.b.mul(cr, sa));
-                self.b.add(x, y)
+                let (x, y) = (self.builder.mul(sr, ca), self.builder.mul(cr, sa));
+                self.builder.add(x, y)
             }
             (true, false) => {
-                let (x, y) = (self.b.mul(sr, ca), self.b.mul(cr, sa));
-                self.b.sub(x, y)
+                let (x, y) = (self.builder.mul(sr, ca), self.builder.mul(cr, sa));
+                self.builder.sub(x, y)
             }
         };
         let name = self.trig_name(k, sin);
-        self.b.name(node, name);
+        self.builder.name(node, name);
         node
     }
 
@@ -400,17 +404,17 @@ impl<'a> Lowerer<'a> {
         let mut terms = Vec::new();
         for &(a, c) in k {
             let node = match a {
-                Angle::Joint(j) => self.b.push(Op::Q(j)),
+                Angle::Joint(j) => self.builder.push(Op::Q(j)),
                 Angle::Const(id) => self.const_angle(id),
             };
             terms.push(self.scaled(&Rat::int(c as i64), node));
         }
         let angle = self.signed_sum(&terms);
         let node = self
-            .b
+            .builder
             .push(if sin { Op::Sin(angle) } else { Op::Cos(angle) });
         let name = self.trig_name(k, sin);
-        self.b.name(node, name);
+        self.builder.name(node, name);
         node
     }
 
@@ -420,7 +424,7 @@ impl<'a> Lowerer<'a> {
         }
         let a = self.syms.const_angle(id).clone();
         let n = self.pexpr(&a.def);
-        self.b.name(n, sanitize(&a.name));
+        self.builder.name(n, sanitize(&a.name));
         self.angle_nodes.insert(id, n);
         n
     }
@@ -432,9 +436,9 @@ impl<'a> Lowerer<'a> {
         // trig factor -> state monomial -> parameter polynomial
         let mut groups: BTreeMap<(Freq, bool), BTreeMap<Mono, ParamPoly>> = BTreeMap::new();
         for (key, c) in e.terms() {
-            let (pm, sm) = split_mono(&key.mono);
+            let (pm, sm) = split_mono(&key.monomial);
             groups
-                .entry((key.k.clone(), key.sin))
+                .entry((key.angles.clone(), key.is_sine))
                 .or_default()
                 .entry(sm)
                 .or_default()
@@ -461,7 +465,7 @@ impl<'a> Lowerer<'a> {
             let (neg, k) = self.param_poly(poly);
             let head = self.times_trig(k, t);
             let st = self.mono(s);
-            let n = self.b.mul(head, st);
+            let n = self.builder.mul(head, st);
             return (neg, n);
         }
         // Several: common parameter and rational factors of all coefficients, and the
@@ -482,28 +486,28 @@ impl<'a> Lowerer<'a> {
                 .collect();
             let (neg, k) = self.param_poly(&reduced);
             let st = self.mono(&mono_div(s, &scommon));
-            let n = self.b.mul(k, st);
+            let n = self.builder.mul(k, st);
             inner.push((neg, n));
         }
         let inner = self.signed_sum(&inner);
         let f = self.mono(&pcommon);
         let head = self.times_trig(f, t);
         let sc = self.mono(&scommon);
-        let head = self.b.mul(head, sc);
-        let n = self.b.mul(head, inner);
+        let head = self.builder.mul(head, sc);
+        let n = self.builder.mul(head, inner);
         self.scaled(&r, n)
     }
 
     fn times_trig(&mut self, k: Id, t: Option<Id>) -> Id {
         let Some(t) = t else { return k };
-        let n = self.b.mul(k, t);
-        if let (Some(kn), Some(tn)) = (self.b.name_of(k), self.b.name_of(t)) {
+        let n = self.builder.mul(k, t);
+        if let (Some(kn), Some(tn)) = (self.builder.name_of(k), self.builder.name_of(t)) {
             let name = format!("{kn}_{tn}");
-            self.b.name(n, name);
-        } else if let (Op::Param(_), Some(tn)) = (self.b.op(k), self.b.name_of(t)) {
-            if let Op::Param(i) = self.b.op(k) {
+            self.builder.name(n, name);
+        } else if let (Op::Param(_), Some(tn)) = (self.builder.op(k), self.builder.name_of(t)) {
+            if let Op::Param(i) = self.builder.op(k) {
                 let name = format!("{}_{tn}", sanitize(&self.param_name(i)));
-                self.b.name(n, name);
+                self.builder.name(n, name);
             }
         }
         n

@@ -47,7 +47,7 @@ pub use tape::Tape;
 
 use crate::derive::Equations;
 use crate::expr::Expr;
-use lower::Lowerer;
+use lower::ProgramLowering;
 
 pub use crate::expr::sign;
 
@@ -149,7 +149,7 @@ fn matrix<'e>(
 
 /// Builds one program from named outputs (`mirror`: reuse an earlier output's node).
 fn build(eq: &Equations, outputs: &[(String, &Expr, Option<usize>)]) -> Program {
-    let mut low = Lowerer::new(&eq.symbols);
+    let mut low = ProgramLowering::new(&eq.symbols);
     low.choose_trig(outputs.iter().map(|(_, e, _)| *e));
     let mut outs: Vec<Output> = Vec::with_capacity(outputs.len());
     for (name, e, mirror) in outputs {
@@ -162,7 +162,7 @@ fn build(eq: &Equations, outputs: &[(String, &Expr, Option<usize>)]) -> Program 
             node,
         });
     }
-    low.b.finish(outs)
+    low.builder.finish(outs)
 }
 
 fn vector<'e>(prefix: &str, v: &'e [Expr]) -> Vec<(String, &'e Expr, Option<usize>)> {
@@ -175,7 +175,7 @@ fn vector<'e>(prefix: &str, v: &'e [Expr]) -> Vec<(String, &'e Expr, Option<usiz
 /// tau = M u + V + F + g and qdd = M^-1 (u - (V + F + g)) from the closed forms.
 fn closed_form_dynamics(eq: &Equations) -> (Program, Program) {
     let n = eq.dof();
-    let lowered = |low: &mut Lowerer<'_>| {
+    let lowered = |low: &mut ProgramLowering<'_>| {
         let all = eq
             .mass_matrix
             .iter()
@@ -202,21 +202,21 @@ fn closed_form_dynamics(eq: &Equations) -> (Program, Program) {
                     low.expr(&eq.gravity[i]),
                     low.expr(&eq.friction[i]),
                 );
-                let s = low.b.add(v, f);
-                low.b.add(s, g)
+                let s = low.builder.add(v, f);
+                low.builder.add(s, g)
             })
             .collect();
-        let u: Vec<Id> = (0..n).map(|i| low.b.push(Op::U(i as u16))).collect();
+        let u: Vec<Id> = (0..n).map(|i| low.builder.push(Op::U(i as u16))).collect();
         (m, bias, u)
     };
-    let mut low = Lowerer::new(&eq.symbols);
+    let mut low = ProgramLowering::new(&eq.symbols);
     let (m, bias, u) = lowered(&mut low);
     let tau: Vec<Output> = (0..n)
         .map(|i| {
             let mut acc = bias[i];
             for j in 0..n {
-                let p = low.b.mul(m[i][j], u[j]);
-                acc = low.b.add(acc, p);
+                let p = low.builder.mul(m[i][j], u[j]);
+                acc = low.builder.add(acc, p);
             }
             Output {
                 name: format!("tau{}", i + 1),
@@ -224,11 +224,11 @@ fn closed_form_dynamics(eq: &Equations) -> (Program, Program) {
             }
         })
         .collect();
-    let id = low.b.finish(tau);
-    let mut low = Lowerer::new(&eq.symbols);
+    let id = low.builder.finish(tau);
+    let mut low = ProgramLowering::new(&eq.symbols);
     let (m, bias, u) = lowered(&mut low);
-    let rhs: Vec<Id> = (0..n).map(|i| low.b.sub(u[i], bias[i])).collect();
-    let (qdd, pivots) = solve::ldl_solve(&mut low.b, &m, &rhs);
+    let rhs: Vec<Id> = (0..n).map(|i| low.builder.sub(u[i], bias[i])).collect();
+    let (qdd, pivots) = solve::ldl_solve(&mut low.builder, &m, &rhs);
     let mut outs = Vec::new();
     for (prefix, nodes) in [
         ("qdd", qdd),
@@ -240,7 +240,7 @@ fn closed_form_dynamics(eq: &Equations) -> (Program, Program) {
             node,
         }));
     }
-    (id, low.b.finish(outs))
+    (id, low.builder.finish(outs))
 }
 
 /// The programs for every function of the `Dynamics` trait, from the closed forms.

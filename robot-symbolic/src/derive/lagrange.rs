@@ -4,13 +4,13 @@
 //! (omega from R^T dR/dt), not from a recursion, so that this derivation is independent of
 //! the recursive Newton-Euler one it is checked against.
 
-use super::{Arm, Dynamics};
+use super::{Arm, DerivedTerms};
 use crate::expr::vec3::{Vec3, add, dot, mat_t_mul, mat_vec};
 use crate::expr::{Expr, Var};
 use crate::rational::Rat;
 
 /// Derives M, V, g and the energies by Lagrange's equations.
-pub fn derive(arm: &Arm) -> Dynamics {
+pub fn derive(arm: &Arm) -> DerivedTerms {
     let n = arm.dof();
     let sym = &arm.symbols;
     let half = Rat::new(1, 2).expect("nonzero");
@@ -44,7 +44,7 @@ pub fn derive(arm: &Arm) -> Dynamics {
         .map(|i| &sym.time_derivative(&dt_dqd[i]) - &sym.diff_q(&kinetic, i))
         .collect();
     let gravity = (0..n).map(|i| sym.diff_q(&potential, i)).collect();
-    Dynamics {
+    DerivedTerms {
         mass_matrix,
         other_effects,
         gravity,

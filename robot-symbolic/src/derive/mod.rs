@@ -90,7 +90,7 @@ impl Arm {
 
 /// The configuration-dependent terms one derivation produces.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Dynamics {
+pub struct DerivedTerms {
     /// M(q), row-major.
     pub mass_matrix: Vec<Vec<Expr>>,
     /// V(q, qd).

@@ -6,7 +6,7 @@
 //! no gravity), V with qdd = 0 and no gravity, g at rest with the base accelerated against
 //! gravity.
 
-use super::{Arm, Dynamics};
+use super::{Arm, DerivedTerms};
 use crate::expr::vec3::{Vec3, add, cross, dot, mat_t_vec, mat_vec, scale, zero3};
 use crate::expr::{Expr, Var};
 use crate::model::JointKind;
@@ -113,10 +113,10 @@ pub fn gravity(arm: &Arm) -> Vec<Expr> {
 }
 
 /// M, V, g all by recursive Newton-Euler; energies from M and the link positions.
-pub fn derive(arm: &Arm) -> Dynamics {
+pub fn derive(arm: &Arm) -> DerivedTerms {
     let mass_matrix = mass_matrix(arm);
     let kinetic_energy = super::kinetic_from_mass_matrix(&mass_matrix);
-    Dynamics {
+    DerivedTerms {
         other_effects: other_effects(arm),
         gravity: gravity(arm),
         kinetic_energy,

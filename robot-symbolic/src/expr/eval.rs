@@ -78,12 +78,12 @@ impl Expr {
         let mut sum = 0.0;
         for (k, c) in self.terms() {
             let mut t = c.to_f64().abs();
-            for &(v, e) in &k.mono {
+            for &(v, e) in &k.monomial {
                 t *= ctx.var(v).powi(e as i32).abs();
             }
-            if !k.k.is_empty() {
-                let (s, co) = cache.get(ctx, &k.k);
-                t *= if k.sin { s } else { co }.abs();
+            if !k.angles.is_empty() {
+                let (s, co) = cache.get(ctx, &k.angles);
+                t *= if k.is_sine { s } else { co }.abs();
             }
             sum += t;
         }
@@ -96,12 +96,12 @@ impl Expr {
         let mut sum = 0.0;
         for (k, c) in self.terms() {
             let mut t = c.to_f64();
-            for &(v, e) in &k.mono {
+            for &(v, e) in &k.monomial {
                 t *= ctx.var(v).powi(e as i32);
             }
-            if !k.k.is_empty() {
-                let (s, co) = cache.get(ctx, &k.k);
-                t *= if k.sin { s } else { co };
+            if !k.angles.is_empty() {
+                let (s, co) = cache.get(ctx, &k.angles);
+                t *= if k.is_sine { s } else { co };
             }
             sum += t;
         }

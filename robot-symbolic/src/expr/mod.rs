@@ -24,7 +24,7 @@ pub mod vec3;
 pub use eval::{EvalContext, TrigCache, sign};
 pub use names::{JointVar, Names};
 pub use print::{Notation, Printer};
-pub use term::{Angle, Freq, Key, Mono, Var, combine_freq};
+pub use term::{Angle, Freq, Mono, TermKey, Var, combine_freq};
 
 use crate::rational::Rat;
 use std::collections::BTreeMap;
@@ -34,7 +34,7 @@ use term::{combine, mono_mul, normalise};
 /// A canonical sum of terms. See the module documentation.
 #[derive(Clone, Default, PartialEq, Eq, Hash)]
 pub struct Expr {
-    terms: BTreeMap<Key, Rat>,
+    terms: BTreeMap<TermKey, Rat>,
 }
 
 impl std::fmt::Debug for Expr {
@@ -53,10 +53,10 @@ impl Expr {
     pub fn constant(c: Rat) -> Expr {
         let mut e = Expr::zero();
         e.add_term(
-            Key {
-                k: vec![],
-                sin: false,
-                mono: vec![],
+            TermKey {
+                angles: vec![],
+                is_sine: false,
+                monomial: vec![],
             },
             c,
         );
@@ -72,10 +72,10 @@ impl Expr {
     pub fn var(v: Var) -> Expr {
         let mut e = Expr::zero();
         e.add_term(
-            Key {
-                k: vec![],
-                sin: false,
-                mono: vec![(v, 1)],
+            TermKey {
+                angles: vec![],
+                is_sine: false,
+                monomial: vec![(v, 1)],
             },
             Rat::ONE,
         );
@@ -118,10 +118,10 @@ impl Expr {
         if k.is_empty() {
             if !sin {
                 self.add_term(
-                    Key {
-                        k,
-                        sin: false,
-                        mono,
+                    TermKey {
+                        angles: k,
+                        is_sine: false,
+                        monomial: mono,
                     },
                     c.clone(),
                 );
@@ -129,10 +129,17 @@ impl Expr {
             return;
         }
         let c = if sin && flipped { -c } else { c.clone() };
-        self.add_term(Key { k, sin, mono }, c);
+        self.add_term(
+            TermKey {
+                angles: k,
+                is_sine: sin,
+                monomial: mono,
+            },
+            c,
+        );
     }
 
-    fn add_term(&mut self, key: Key, c: Rat) {
+    fn add_term(&mut self, key: TermKey, c: Rat) {
         if c.is_zero() {
             return;
         }
@@ -152,21 +159,16 @@ impl Expr {
     }
 
     /// The terms, in canonical order.
-    pub fn terms(&self) -> impl Iterator<Item = (&Key, &Rat)> {
+    pub fn terms(&self) -> impl Iterator<Item = (&TermKey, &Rat)> {
         self.terms.iter()
     }
 
     /// Number of terms.
-    pub fn len(&self) -> usize {
+    pub fn term_count(&self) -> usize {
         self.terms.len()
     }
 
-    /// Whether there are no terms (the expression is zero).
-    pub fn is_empty(&self) -> bool {
-        self.terms.is_empty()
-    }
-
-    /// Whether this is exactly zero.
+    /// Whether this is exactly zero (has no terms).
     pub fn is_zero(&self) -> bool {
         self.terms.is_empty()
     }
@@ -177,7 +179,7 @@ impl Expr {
             0 => Some(Rat::ZERO),
             1 => {
                 let (k, c) = self.terms.iter().next()?;
-                (k.k.is_empty() && k.mono.is_empty()).then(|| c.clone())
+                (k.angles.is_empty() && k.monomial.is_empty()).then(|| c.clone())
             }
             _ => None,
         }
@@ -198,7 +200,7 @@ impl Expr {
         if c.is_zero() || other.is_zero() {
             return;
         }
-        if other.len() * 16 < self.len() || self.is_zero() {
+        if other.term_count() * 16 < self.term_count() || self.is_zero() {
             for (k, v) in &other.terms {
                 self.add_term(k.clone(), v * c);
             }
@@ -206,15 +208,15 @@ impl Expr {
         }
         // Comparable sizes: one sorted merge instead of a search per term.
         let mine = std::mem::take(&mut self.terms);
-        let mut v: Vec<(Key, Rat)> = mine.into_iter().collect();
+        let mut v: Vec<(TermKey, Rat)> = mine.into_iter().collect();
         v.extend(other.terms.iter().map(|(k, x)| (k.clone(), x * c)));
         *self = Expr::from_terms(v);
     }
 
     /// Builds an expression from terms in any order, merging equal keys.
-    fn from_terms(mut v: Vec<(Key, Rat)>) -> Expr {
+    fn from_terms(mut v: Vec<(TermKey, Rat)>) -> Expr {
         v.sort_unstable_by(|a, b| a.0.cmp(&b.0));
-        let mut merged: Vec<(Key, Rat)> = Vec::with_capacity(v.len());
+        let mut merged: Vec<(TermKey, Rat)> = Vec::with_capacity(v.len());
         for (k, c) in v {
             match merged.last_mut() {
                 Some(last) if last.0 == k => last.1 = &last.1 + &c,
@@ -246,14 +248,14 @@ impl Expr {
             }
             for (k, x) in &e.terms {
                 let mono = match v {
-                    Some(v) => mono_mul(&k.mono, &vec![(v, 1)]),
-                    None => k.mono.clone(),
+                    Some(v) => mono_mul(&k.monomial, &vec![(v, 1)]),
+                    None => k.monomial.clone(),
                 };
                 out.push((
-                    Key {
-                        k: k.k.clone(),
-                        sin: k.sin,
-                        mono,
+                    TermKey {
+                        angles: k.angles.clone(),
+                        is_sine: k.is_sine,
+                        monomial: mono,
                     },
                     x * &c,
                 ));
@@ -274,17 +276,18 @@ impl Expr {
         if let Some(c) = self.as_constant() {
             return other.scale(&c);
         }
-        let mut out: Vec<(Key, Rat)> = Vec::with_capacity(2 * self.len() * other.len());
+        let mut out: Vec<(TermKey, Rat)> =
+            Vec::with_capacity(2 * self.term_count() * other.term_count());
         let half = Rat::new(1, 2).expect("nonzero denominator");
         let mut push_trig = |mut k: Freq, sin: bool, mono: Mono, c: Rat| {
             let flipped = normalise(&mut k);
             if k.is_empty() {
                 if !sin {
                     out.push((
-                        Key {
-                            k,
-                            sin: false,
-                            mono,
+                        TermKey {
+                            angles: k,
+                            is_sine: false,
+                            monomial: mono,
                         },
                         c,
                     ));
@@ -292,25 +295,32 @@ impl Expr {
                 return;
             }
             let c = if sin && flipped { -c } else { c };
-            out.push((Key { k, sin, mono }, c));
+            out.push((
+                TermKey {
+                    angles: k,
+                    is_sine: sin,
+                    monomial: mono,
+                },
+                c,
+            ));
         };
         for (ka, ca) in &self.terms {
             for (kb, cb) in &other.terms {
                 let c = ca * cb;
-                let mono = mono_mul(&ka.mono, &kb.mono);
-                if ka.k.is_empty() || kb.k.is_empty() {
-                    let (k, sin) = if ka.k.is_empty() {
-                        (kb.k.clone(), kb.sin)
+                let mono = mono_mul(&ka.monomial, &kb.monomial);
+                if ka.angles.is_empty() || kb.angles.is_empty() {
+                    let (k, sin) = if ka.angles.is_empty() {
+                        (kb.angles.clone(), kb.is_sine)
                     } else {
-                        (ka.k.clone(), ka.sin)
+                        (ka.angles.clone(), ka.is_sine)
                     };
                     push_trig(k, sin, mono, c);
                     continue;
                 }
                 let c = &c * &half;
-                let diff = combine(&ka.k, &kb.k, -1);
-                let sum = combine(&ka.k, &kb.k, 1);
-                match (ka.sin, kb.sin) {
+                let diff = combine(&ka.angles, &kb.angles, -1);
+                let sum = combine(&ka.angles, &kb.angles, 1);
+                match (ka.is_sine, kb.is_sine) {
                     // cos a cos b = (cos(a-b) + cos(a+b)) / 2
                     (false, false) => {
                         push_trig(diff, false, mono.clone(), c.clone());
@@ -350,19 +360,19 @@ impl Expr {
     pub fn diff_var(&self, v: Var) -> Expr {
         let mut out = Expr::zero();
         for (k, c) in &self.terms {
-            if let Some(pos) = k.mono.iter().position(|e| e.0 == v) {
-                let e = k.mono[pos].1;
-                let mut mono = k.mono.clone();
+            if let Some(pos) = k.monomial.iter().position(|e| e.0 == v) {
+                let e = k.monomial[pos].1;
+                let mut mono = k.monomial.clone();
                 if e == 1 {
                     mono.remove(pos);
                 } else {
                     mono[pos].1 = e - 1;
                 }
                 out.add_term(
-                    Key {
-                        k: k.k.clone(),
-                        sin: k.sin,
-                        mono,
+                    TermKey {
+                        angles: k.angles.clone(),
+                        is_sine: k.is_sine,
+                        monomial: mono,
                     },
                     c * &Rat::int(e as i64),
                 );
@@ -375,18 +385,18 @@ impl Expr {
     pub fn diff_angle(&self, a: Angle) -> Expr {
         let mut out = Expr::zero();
         for (k, c) in &self.terms {
-            if let Some(&(_, ki)) = k.k.iter().find(|e| e.0 == a) {
+            if let Some(&(_, ki)) = k.angles.iter().find(|e| e.0 == a) {
                 // d cos(u)/da = -k sin(u); d sin(u)/da = k cos(u)
-                let f = if k.sin {
+                let f = if k.is_sine {
                     Rat::int(ki as i64)
                 } else {
                     Rat::int(-(ki as i64))
                 };
                 out.add_term(
-                    Key {
-                        k: k.k.clone(),
-                        sin: !k.sin,
-                        mono: k.mono.clone(),
+                    TermKey {
+                        angles: k.angles.clone(),
+                        is_sine: !k.is_sine,
+                        monomial: k.monomial.clone(),
                     },
                     c * &f,
                 );
@@ -401,15 +411,15 @@ impl Expr {
         for (k, c) in &self.terms {
             let mut term = Expr::zero();
             term.add_term(
-                Key {
-                    k: k.k.clone(),
-                    sin: k.sin,
-                    mono: vec![],
+                TermKey {
+                    angles: k.angles.clone(),
+                    is_sine: k.is_sine,
+                    monomial: vec![],
                 },
                 c.clone(),
             );
             let mut kept = Mono::new();
-            for &(v, e) in &k.mono {
+            for &(v, e) in &k.monomial {
                 match f(v) {
                     Some(x) => term = term.mul(&x.pow(e)),
                     None => kept.push((v, e)),
@@ -418,10 +428,10 @@ impl Expr {
             if !kept.is_empty() {
                 let mut m = Expr::zero();
                 m.add_term(
-                    Key {
-                        k: vec![],
-                        sin: false,
-                        mono: kept,
+                    TermKey {
+                        angles: vec![],
+                        is_sine: false,
+                        monomial: kept,
                     },
                     Rat::ONE,
                 );
@@ -434,17 +444,22 @@ impl Expr {
 
     /// Whether any term contains the variable.
     pub fn contains_var(&self, v: Var) -> bool {
-        self.terms.keys().any(|k| k.mono.iter().any(|e| e.0 == v))
+        self.terms
+            .keys()
+            .any(|k| k.monomial.iter().any(|e| e.0 == v))
     }
 
     /// Whether any term depends on the angle.
     pub fn contains_angle(&self, a: Angle) -> bool {
-        self.terms.keys().any(|k| k.k.iter().any(|e| e.0 == a))
+        self.terms.keys().any(|k| k.angles.iter().any(|e| e.0 == a))
     }
 
     /// All distinct angle combinations used (each needs one sin_cos in generated code).
     pub fn freqs(&self) -> impl Iterator<Item = &Freq> {
-        self.terms.keys().filter(|k| !k.k.is_empty()).map(|k| &k.k)
+        self.terms
+            .keys()
+            .filter(|k| !k.angles.is_empty())
+            .map(|k| &k.angles)
     }
 }
 

@@ -10,13 +10,13 @@ use super::{Angle, Expr, Freq, JointVar, Names, Var};
 use crate::rational::Rat;
 
 #[derive(Clone, Debug, PartialEq)]
-enum Tok {
+enum Token {
     Num(String),
     Ident(String),
     Op(char),
 }
 
-fn lex(s: &str) -> Result<Vec<Tok>, String> {
+fn lex(s: &str) -> Result<Vec<Token>, String> {
     let b = s.as_bytes();
     let mut i = 0;
     let mut out = Vec::new();
@@ -43,15 +43,15 @@ fn lex(s: &str) -> Result<Vec<Tok>, String> {
                     i = save;
                 }
             }
-            out.push(Tok::Num(s[st..i].to_string()));
+            out.push(Token::Num(s[st..i].to_string()));
         } else if c.is_ascii_alphabetic() || c == '_' {
             let st = i;
             while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
                 i += 1;
             }
-            out.push(Tok::Ident(s[st..i].to_string()));
+            out.push(Token::Ident(s[st..i].to_string()));
         } else if "+-*/^(),".contains(c) {
-            out.push(Tok::Op(c));
+            out.push(Token::Op(c));
             i += 1;
         } else {
             return Err(format!("unexpected character `{c}` at offset {i}"));
@@ -62,14 +62,16 @@ fn lex(s: &str) -> Result<Vec<Tok>, String> {
 
 /// A parsed value: an expression, or a linear angle (combination plus multiple of pi).
 #[derive(Clone, Debug)]
-enum Val {
-    E(Expr),
-    /// angle combination (rational coefficients) and the coefficient of pi
-    A(Vec<(Angle, Rat)>, Rat),
+enum Value {
+    /// A canonical expression.
+    Expr(Expr),
+    /// An angle: a combination of angles (rational coefficients) and the coefficient of pi.
+    Angle(Vec<(Angle, Rat)>, Rat),
 }
 
-struct P<'a> {
-    toks: Vec<Tok>,
+/// The parser's state: the tokens, the position in them and the nesting depth.
+struct Parser<'a> {
+    tokens: Vec<Token>,
     pos: usize,
     depth: usize,
     names: &'a dyn Names,
@@ -84,20 +86,20 @@ fn joint_index(name: &str, prefix: &str, n: usize) -> Option<usize> {
     (rest.chars().all(|c| c.is_ascii_digit()) && i >= 1 && i <= n).then(|| i - 1)
 }
 
-fn to_expr(v: Val) -> Result<Expr, String> {
+fn to_expr(v: Value) -> Result<Expr, String> {
     match v {
-        Val::E(e) => Ok(e),
-        Val::A(k, pi) if k.is_empty() && pi.is_zero() => Ok(Expr::zero()),
-        Val::A(..) => Err(
+        Value::Expr(e) => Ok(e),
+        Value::Angle(k, pi) if k.is_empty() && pi.is_zero() => Ok(Expr::zero()),
+        Value::Angle(..) => Err(
             "an angle (q of a revolute joint, or pi) may only appear inside cos() or sin()".into(),
         ),
     }
 }
 
-fn to_angle(v: Val) -> Result<(Vec<(Angle, Rat)>, Rat), String> {
+fn to_angle(v: Value) -> Result<(Vec<(Angle, Rat)>, Rat), String> {
     match v {
-        Val::A(k, pi) => Ok((k, pi)),
-        Val::E(e) => match e.as_constant() {
+        Value::Angle(k, pi) => Ok((k, pi)),
+        Value::Expr(e) => match e.as_constant() {
             Some(c) if c.is_zero() => Ok((vec![], Rat::ZERO)),
             _ => Err(format!(
                 "`{e:?}` is not an angle: use joint angles, constant angles and pi"
@@ -119,13 +121,13 @@ fn add_angles(a: &[(Angle, Rat)], b: &[(Angle, Rat)], s: &Rat) -> Vec<(Angle, Ra
     out
 }
 
-impl P<'_> {
-    fn peek(&self) -> Option<&Tok> {
-        self.toks.get(self.pos)
+impl Parser<'_> {
+    fn peek(&self) -> Option<&Token> {
+        self.tokens.get(self.pos)
     }
 
     fn eat(&mut self, c: char) -> bool {
-        if self.peek() == Some(&Tok::Op(c)) {
+        if self.peek() == Some(&Token::Op(c)) {
             self.pos += 1;
             true
         } else {
@@ -133,7 +135,7 @@ impl P<'_> {
         }
     }
 
-    fn sum(&mut self) -> Result<Val, String> {
+    fn sum(&mut self) -> Result<Value, String> {
         let mut acc = self.product()?;
         loop {
             let s = if self.eat('+') {
@@ -145,19 +147,19 @@ impl P<'_> {
             };
             let rhs = self.product()?;
             acc = match (acc, rhs) {
-                (Val::E(mut l), Val::E(r)) => {
+                (Value::Expr(mut l), Value::Expr(r)) => {
                     l.add_scaled(&r, &s);
-                    Val::E(l)
+                    Value::Expr(l)
                 }
                 (l, r) => {
                     let ((k1, p1), (k2, p2)) = (to_angle(l)?, to_angle(r)?);
-                    Val::A(add_angles(&k1, &k2, &s), &p1 + &(&p2 * &s))
+                    Value::Angle(add_angles(&k1, &k2, &s), &p1 + &(&p2 * &s))
                 }
             };
         }
     }
 
-    fn product(&mut self) -> Result<Val, String> {
+    fn product(&mut self) -> Result<Value, String> {
         let mut acc = self.unary()?;
         loop {
             if self.eat('*') {
@@ -169,30 +171,33 @@ impl P<'_> {
                     .as_constant()
                     .filter(|c| !c.is_zero())
                     .ok_or("division only by a nonzero number")?;
-                acc = self.mul(acc, Val::E(Expr::constant(c.recip().expect("nonzero"))))?;
+                acc = self.mul(
+                    acc,
+                    Value::Expr(Expr::constant(c.recip().expect("nonzero"))),
+                )?;
             } else {
                 return Ok(acc);
             }
         }
     }
 
-    fn mul(&self, a: Val, b: Val) -> Result<Val, String> {
+    fn mul(&self, a: Value, b: Value) -> Result<Value, String> {
         match (a, b) {
-            (Val::A(k, p), Val::E(e)) | (Val::E(e), Val::A(k, p)) => {
+            (Value::Angle(k, p), Value::Expr(e)) | (Value::Expr(e), Value::Angle(k, p)) => {
                 let c = e
                     .as_constant()
                     .ok_or("an angle may only be multiplied by a number")?;
-                Ok(Val::A(
+                Ok(Value::Angle(
                     k.into_iter().map(|(a, x)| (a, &x * &c)).collect(),
                     &p * &c,
                 ))
             }
-            (Val::A(..), Val::A(..)) => Err("product of two angles".into()),
-            (Val::E(a), Val::E(b)) => Ok(Val::E(a.mul(&b))),
+            (Value::Angle(..), Value::Angle(..)) => Err("product of two angles".into()),
+            (Value::Expr(a), Value::Expr(b)) => Ok(Value::Expr(a.mul(&b))),
         }
     }
 
-    fn unary(&mut self) -> Result<Val, String> {
+    fn unary(&mut self) -> Result<Value, String> {
         // A run of signs is counted, not recursed into: `- - - x` is one negation.
         let mut negative = false;
         loop {
@@ -204,7 +209,7 @@ impl P<'_> {
         }
         let v = self.power()?;
         if negative {
-            self.mul(Val::E(Expr::int(-1)), v)
+            self.mul(Value::Expr(Expr::int(-1)), v)
         } else {
             Ok(v)
         }
@@ -212,7 +217,7 @@ impl P<'_> {
 
     /// Parentheses and calls nest through here; the depth limit keeps absurd input from
     /// overflowing the stack.
-    fn nested(&mut self) -> Result<Val, String> {
+    fn nested(&mut self) -> Result<Value, String> {
         if self.depth >= MAX_DEPTH {
             return Err(format!(
                 "expression nested more than {MAX_DEPTH} levels deep"
@@ -224,12 +229,12 @@ impl P<'_> {
         v
     }
 
-    fn power(&mut self) -> Result<Val, String> {
+    fn power(&mut self) -> Result<Value, String> {
         let base = self.atom()?;
         if self.eat('^') {
             let neg = self.eat('-');
             let e = match self.peek().cloned() {
-                Some(Tok::Num(n)) => {
+                Some(Token::Num(n)) => {
                     self.pos += 1;
                     n.parse::<u32>()
                         .map_err(|_| format!("exponent `{n}` is not a small integer"))?
@@ -239,21 +244,21 @@ impl P<'_> {
             if neg {
                 return Err("negative exponents are not supported".into());
             }
-            return Ok(Val::E(to_expr(base)?.pow(e)));
+            return Ok(Value::Expr(to_expr(base)?.pow(e)));
         }
         Ok(base)
     }
 
-    fn atom(&mut self) -> Result<Val, String> {
+    fn atom(&mut self) -> Result<Value, String> {
         let n = self.names.dof();
         match self.peek().cloned() {
-            Some(Tok::Num(s)) => {
+            Some(Token::Num(s)) => {
                 self.pos += 1;
-                Ok(Val::E(Expr::constant(
+                Ok(Value::Expr(Expr::constant(
                     Rat::parse_decimal(&s).ok_or(format!("bad number `{s}`"))?,
                 )))
             }
-            Some(Tok::Op('(')) => {
+            Some(Token::Op('(')) => {
                 self.pos += 1;
                 let v = self.nested()?;
                 if !self.eat(')') {
@@ -261,7 +266,7 @@ impl P<'_> {
                 }
                 Ok(v)
             }
-            Some(Tok::Ident(id)) => {
+            Some(Token::Ident(id)) => {
                 self.pos += 1;
                 if self.eat('(') {
                     let arg = self.nested()?;
@@ -271,22 +276,22 @@ impl P<'_> {
                     return self.call(&id, arg);
                 }
                 if id == "pi" {
-                    return Ok(Val::A(vec![], Rat::ONE));
+                    return Ok(Value::Angle(vec![], Rat::ONE));
                 }
                 if let Some(i) = joint_index(&id, "qd", n) {
-                    return Ok(Val::E(Expr::var(Var::Qd(i as u16))));
+                    return Ok(Value::Expr(Expr::var(Var::Qd(i as u16))));
                 }
                 if let Some(i) = joint_index(&id, "q", n) {
                     return Ok(match self.names.joint_var(i) {
-                        JointVar::Angle(a) => Val::A(vec![(a, Rat::ONE)], Rat::ZERO),
-                        JointVar::Var(v) => Val::E(Expr::var(v)),
+                        JointVar::Angle(a) => Value::Angle(vec![(a, Rat::ONE)], Rat::ZERO),
+                        JointVar::Var(v) => Value::Expr(Expr::var(v)),
                     });
                 }
                 if let Some(id) = self.names.find_symbol(&id) {
-                    return Ok(Val::E(Expr::var(Var::Param(id))));
+                    return Ok(Value::Expr(Expr::var(Var::Param(id))));
                 }
                 if let Some(a) = self.names.find_const_angle(&id) {
-                    return Ok(Val::A(vec![(Angle::Const(a), Rat::ONE)], Rat::ZERO));
+                    return Ok(Value::Angle(vec![(Angle::Const(a), Rat::ONE)], Rat::ZERO));
                 }
                 Err(format!("unknown name `{id}`"))
             }
@@ -295,7 +300,7 @@ impl P<'_> {
         }
     }
 
-    fn call(&self, f: &str, arg: Val) -> Result<Val, String> {
+    fn call(&self, f: &str, arg: Value) -> Result<Value, String> {
         match f {
             "cos" | "sin" => {
                 let (k, pi) = to_angle(arg)?;
@@ -308,7 +313,7 @@ impl P<'_> {
                     .to_i64()
                     .ok_or("only multiples of pi/2 are exact")?;
                 let q = quarters.rem_euclid(4) as i32;
-                Ok(Val::E(if f == "cos" {
+                Ok(Value::Expr(if f == "cos" {
                     Expr::cos(freq, q)
                 } else {
                     Expr::sin(freq, q)
@@ -317,8 +322,10 @@ impl P<'_> {
             "sign" => {
                 let e = to_expr(arg)?;
                 let (k, _) = e.terms().next().ok_or("sign() of zero")?;
-                match (e.len(), k.mono.as_slice()) {
-                    (1, [(Var::Qd(i), 1)]) if k.k.is_empty() => Ok(Val::E(Expr::var(Var::Sgn(*i)))),
+                match (e.term_count(), k.monomial.as_slice()) {
+                    (1, [(Var::Qd(i), 1)]) if k.angles.is_empty() => {
+                        Ok(Value::Expr(Expr::var(Var::Sgn(*i))))
+                    }
                     _ => Err("sign() takes a joint velocity: sign(qd1)".into()),
                 }
             }
@@ -331,17 +338,17 @@ impl Expr {
     /// Parses an expression over a model's parameters and state (see the module docs), with
     /// the names of `names` (a [`crate::Symbols`], say).
     pub fn parse(text: &str, names: &dyn Names) -> Result<Expr, String> {
-        let mut p = P {
-            toks: lex(text)?,
+        let mut p = Parser {
+            tokens: lex(text)?,
             pos: 0,
             depth: 0,
             names,
         };
         let v = p.sum()?;
-        if p.pos != p.toks.len() {
+        if p.pos != p.tokens.len() {
             return Err(format!(
                 "unexpected `{:?}` after the expression",
-                p.toks[p.pos]
+                p.tokens[p.pos]
             ));
         }
         to_expr(v)

@@ -1,7 +1,7 @@
 //! Printing canonical expressions: the lecture's notation, LaTeX, and a code syntax that
 //! parses back.
 
-use super::{Angle, Expr, Key, Names, Var};
+use super::{Angle, Expr, Names, TermKey, Var};
 use crate::rational::Rat;
 use std::fmt::Write;
 
@@ -121,30 +121,30 @@ impl<'a> Printer<'a> {
     }
 
     /// The trigonometric factor of a term.
-    fn trig(&self, key: &Key) -> String {
+    fn trig(&self, key: &TermKey) -> String {
         // The lecture's shorthand C12 = cos(q1 + q2) where it applies: a sum of distinct
         // joint angles with unit coefficients, joints 1 to 9.
         let short = key
-            .k
+            .angles
             .iter()
             .all(|&(a, c)| c == 1 && matches!(a, Angle::Joint(i) if i < 9));
         if short && self.notation != Notation::Code {
             let digits: String = key
-                .k
+                .angles
                 .iter()
                 .map(|&(a, _)| match a {
                     Angle::Joint(i) => char::from(b'1' + i as u8),
                     Angle::Const(_) => '?',
                 })
                 .collect();
-            let f = if key.sin { "S" } else { "C" };
+            let f = if key.is_sine { "S" } else { "C" };
             return match self.notation {
                 Notation::Latex => format!("{f}_{{{digits}}}"),
                 _ => format!("{f}{digits}"),
             };
         }
         let mut arg = String::new();
-        for (n, &(a, c)) in key.k.iter().enumerate() {
+        for (n, &(a, c)) in key.angles.iter().enumerate() {
             let name = self.angle_name(a);
             let mag = c.unsigned_abs();
             if n == 0 {
@@ -162,7 +162,7 @@ impl<'a> Printer<'a> {
             }
             arg.push_str(&name);
         }
-        match (self.notation, key.sin) {
+        match (self.notation, key.is_sine) {
             (Notation::Latex, true) => format!("\\sin({arg})"),
             (Notation::Latex, false) => format!("\\cos({arg})"),
             (_, true) => format!("sin({arg})"),
@@ -180,10 +180,13 @@ impl<'a> Printer<'a> {
     }
 
     /// One term without its sign.
-    fn term(&self, key: &Key, c: &Rat) -> String {
+    fn term(&self, key: &TermKey, c: &Rat) -> String {
         let mut factors: Vec<String> = Vec::new();
-        let params = key.mono.iter().filter(|e| matches!(e.0, Var::Param(_)));
-        let state = key.mono.iter().filter(|e| !matches!(e.0, Var::Param(_)));
+        let params = key.monomial.iter().filter(|e| matches!(e.0, Var::Param(_)));
+        let state = key
+            .monomial
+            .iter()
+            .filter(|e| !matches!(e.0, Var::Param(_)));
         let pow = |v: Var, e: u32| -> String {
             let s = self.var(v);
             match (e, self.notation) {
@@ -195,7 +198,7 @@ impl<'a> Printer<'a> {
         for &(v, e) in params {
             factors.push(pow(v, e));
         }
-        if !key.k.is_empty() {
+        if !key.angles.is_empty() {
             factors.push(self.trig(key));
         }
         for &(v, e) in state {

@@ -31,15 +31,16 @@ pub type Freq = Vec<(Angle, i32)>;
 /// A monomial: sorted variables with positive exponents.
 pub type Mono = Vec<(Var, u32)>;
 
-/// The non-coefficient part of a term: `mono * trig(k . phi)`.
+/// The non-coefficient part of a term, `monomial * trig(angles . phi)`: the key under which
+/// an expression stores the term's coefficient.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct Key {
+pub struct TermKey {
     /// The angle combination; empty for a term without trigonometric factor.
-    pub k: Freq,
-    /// `sin` when true, `cos` otherwise (always false when `k` is empty).
-    pub sin: bool,
+    pub angles: Freq,
+    /// `sin` when true, `cos` otherwise (always false when `angles` is empty).
+    pub is_sine: bool,
     /// The polynomial factor.
-    pub mono: Mono,
+    pub monomial: Mono,
 }
 
 /// Negates `k` when its first entry is negative; returns whether it did.

@@ -1,7 +1,7 @@
 //! Lowering whole joints: a DH row or a general frame becomes exact canonical geometry, and
 //! the link's inertia and friction canonical expressions.
 
-use super::{Lowering, ParamMode};
+use super::{CanonicalLowering, ParamMode};
 use crate::expr::{Angle, Expr, Var, combine_freq};
 use crate::model::frame::{quarter_turn_expr, quarter_turns};
 use crate::model::{DhConvention, DhRow, Joint, JointFrame, JointKind, Model, PExpr, Placement};
@@ -122,7 +122,7 @@ pub struct LoweredModel {
 
 /// Lowers every joint, the gravity vector and the tool of a model.
 pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<LoweredModel, LowerError> {
-    let mut low = Lowering::new(model, mode)?;
+    let mut low = CanonicalLowering::new(model, mode)?;
     let mut joints = Vec::with_capacity(model.joints.len());
     for (i, j) in model.joints.iter().enumerate() {
         let n = i + 1;
@@ -174,7 +174,7 @@ pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<LoweredModel, Lowe
 type Failure = (&'static str, LowerError);
 
 fn lower_dh(
-    low: &mut Lowering,
+    low: &mut CanonicalLowering,
     row: &DhRow,
     conv: DhConvention,
     kind: JointKind,
@@ -212,7 +212,11 @@ fn lower_dh(
 }
 
 /// `Rz(yaw) Ry(pitch) Rx(roll)`, identity factors dropped.
-fn rpy_turns(low: &mut Lowering, rpy: &[PExpr; 3], name: &str) -> Result<Vec<Turn>, LowerError> {
+fn rpy_turns(
+    low: &mut CanonicalLowering,
+    rpy: &[PExpr; 3],
+    name: &str,
+) -> Result<Vec<Turn>, LowerError> {
     let mut turns = Vec::new();
     for (axis, label) in [(2, "yaw"), (1, "pitch"), (0, "roll")] {
         let (k, q) = low.angle(&rpy[axis], &format!("{name}_{label}"))?;
@@ -232,7 +236,7 @@ fn rpy_turns(low: &mut Lowering, rpy: &[PExpr; 3], name: &str) -> Result<Vec<Tur
 const AXIS_SNAP: f64 = 1e-9;
 
 fn lower_frame(
-    low: &mut Lowering,
+    low: &mut CanonicalLowering,
     f: &JointFrame,
     kind: JointKind,
     i: usize,
@@ -351,7 +355,7 @@ fn lower_frame(
 }
 
 fn lower_body(
-    low: &mut Lowering,
+    low: &mut CanonicalLowering,
     j: &Joint,
     placement: LoweredPlacement,
 ) -> Result<LoweredJoint, Failure> {

@@ -94,8 +94,10 @@ fn flatten_sum<'a>(e: &'a PExpr, sign: i32, out: &mut Vec<(i32, &'a PExpr)>) {
     }
 }
 
-/// Lowers model expressions into canonical ones, filling a symbol table.
-pub struct Lowering {
+/// Lowers model expressions into canonical ones, filling a symbol table: the stage before
+/// [`crate::codegen::lower::ProgramLowering`], which lowers canonical expressions into
+/// program nodes.
+pub struct CanonicalLowering {
     /// The table being filled.
     pub symbols: Symbols,
     folded: Option<HashMap<String, Rat>>,
@@ -103,10 +105,10 @@ pub struct Lowering {
     angle_by_text: HashMap<String, u16>,
 }
 
-impl Lowering {
+impl CanonicalLowering {
     /// A lowering for `model` (its parameters become symbols 0.., in file order, unless
     /// folded).
-    pub fn new(model: &Model, mode: &ParamMode) -> Result<Lowering, LowerError> {
+    pub fn new(model: &Model, mode: &ParamMode) -> Result<CanonicalLowering, LowerError> {
         let mut symbols = Symbols::default();
         let mut by_text = HashMap::new();
         let folded = match mode {
@@ -173,7 +175,7 @@ impl Lowering {
                 kind: j.kind,
             })
             .collect();
-        Ok(Lowering {
+        Ok(CanonicalLowering {
             symbols,
             folded,
             by_text,

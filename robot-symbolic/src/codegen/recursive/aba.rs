@@ -34,7 +34,7 @@ impl Chain<'_> {
     /// Link i's motion subspace (frame i, about origin i).
     fn subspace(&mut self, i: usize) -> Vec6 {
         let l = self.links[i].clone();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         match (l.form, l.kind) {
             (LinkForm::Distal, JointKind::Revolute) => {
                 let v = self.cross(l.axis, l.offset);
@@ -49,7 +49,7 @@ impl Chain<'_> {
     fn motion_in(&mut self, i: usize, m: Vec6) -> Vec6 {
         let l = self.links[i].clone();
         let (w, v) = split(m);
-        let b = &mut self.low.b;
+        let b = &mut self.low.builder;
         match l.form {
             LinkForm::Distal => {
                 let wr = l.rot.apply_t(b, w);
@@ -60,7 +60,7 @@ impl Chain<'_> {
             LinkForm::Proximal => {
                 let t = self.cross(w, l.offset);
                 let v1 = self.add3(v, t);
-                let b = &mut self.low.b;
+                let b = &mut self.low.builder;
                 join(l.rot.apply_t(b, w), l.rot.apply_t(b, v1))
             }
         }
@@ -74,11 +74,11 @@ impl Chain<'_> {
             LinkForm::Distal => {
                 let t = self.cross(l.offset, fl);
                 let m = self.add3(n, t);
-                let b = &mut self.low.b;
+                let b = &mut self.low.builder;
                 join(l.rot.apply(b, m), l.rot.apply(b, fl))
             }
             LinkForm::Proximal => {
-                let b = &mut self.low.b;
+                let b = &mut self.low.builder;
                 let (rn, rf) = (l.rot.apply(b, n), l.rot.apply(b, fl));
                 let t = self.cross(l.offset, rf);
                 join(self.add3(rn, t), rf)
@@ -108,7 +108,7 @@ impl Chain<'_> {
     /// positive exactly when M is positive definite.
     pub fn aba(&mut self, qd: &[Id], tau: &[Id]) -> (Vec<Id>, Vec<Id>) {
         let n = self.dof();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let mut s = Vec::with_capacity(n);
         let mut c = Vec::with_capacity(n);
         let mut ia: Vec<Blocks> = Vec::with_capacity(n);
@@ -116,13 +116,13 @@ impl Chain<'_> {
         let mut v: Vec6 = [z; 6];
         for i in 0..n {
             let si = self.subspace(i);
-            let vj = si.map(|x| self.low.b.mul(x, qd[i]));
+            let vj = si.map(|x| self.low.builder.mul(x, qd[i]));
             let vp = self.motion_in(i, v);
-            v = std::array::from_fn(|k| self.low.b.add(vp[k], vj[k]));
+            v = std::array::from_fn(|k| self.low.builder.add(vp[k], vj[k]));
             c.push(self.cross_motion(v, vj));
             let l = self.links[i].clone();
-            let inertia = Blocks::rigid(&mut self.low.b, l.mass, l.h, l.inertia);
-            let iv = inertia.apply(&mut self.low.b, v);
+            let inertia = Blocks::rigid(&mut self.low.builder, l.mass, l.h, l.inertia);
+            let iv = inertia.apply(&mut self.low.builder, v);
             pa.push(self.cross_force(v, iv));
             ia.push(inertia);
             s.push(si);
@@ -131,7 +131,7 @@ impl Chain<'_> {
         let mut d = vec![z; n];
         let mut big_u: Vec<Vec6> = vec![[z; 6]; n];
         for i in (0..n).rev() {
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             let ui = ia[i].apply(b, s[i]);
             d[i] = dot6(b, s[i], ui);
             b.name(d[i], format!("d{}", i + 1));
@@ -155,20 +155,20 @@ impl Chain<'_> {
             });
             let moved = self.inertia_out(i, &a);
             let pp = self.force_out(i, p);
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             ia[i - 1] = ia[i - 1].plus(b, &moved);
             for (r, x) in pp.into_iter().enumerate() {
                 pa[i - 1][r] = b.add(pa[i - 1][r], x);
             }
         }
         let g = self.gravity;
-        let ng = [0, 1, 2].map(|k| self.low.b.neg(g[k]));
+        let ng = [0, 1, 2].map(|k| self.low.builder.neg(g[k]));
         let mut a: Vec6 = join([z; 3], ng);
         let mut qdd = vec![z; n];
         for i in 0..n {
             let ap = self.motion_in(i, a);
-            let a1: Vec6 = std::array::from_fn(|k| self.low.b.add(ap[k], c[i][k]));
-            let b = &mut self.low.b;
+            let a1: Vec6 = std::array::from_fn(|k| self.low.builder.add(ap[k], c[i][k]));
+            let b = &mut self.low.builder;
             let ua = dot6(b, big_u[i], a1);
             let num = b.sub(u[i], ua);
             qdd[i] = b.push(crate::codegen::ir::Op::Div(num, d[i]));
@@ -182,7 +182,7 @@ impl Chain<'_> {
     /// `X^T Ia X`, as a rotation of the blocks and a shift of the reference point.
     fn inertia_out(&mut self, i: usize, a: &Blocks) -> Blocks {
         let l = self.links[i].clone();
-        let b = &mut self.low.b;
+        let b = &mut self.low.builder;
         match l.form {
             // Origin i = origin i-1 + p* in frame-i axes: shift, then rotate.
             LinkForm::Distal => a.shifted(b, l.offset).rotated(b, &l.rot),

@@ -102,7 +102,7 @@ fn motion_cross(b: &mut Builder, v: Vec6, s: Vec6) -> Vec6 {
 impl Chain<'_> {
     /// Rotation and origin of every link frame in the base frame, and the joint axes.
     pub fn world_frames(&mut self) -> WorldFrames {
-        let (z, one) = (self.low.b.lit(0.0), self.low.b.lit(1.0));
+        let (z, one) = (self.low.builder.lit(0.0), self.low.builder.lit(1.0));
         let mut rot = [[one, z, z], [z, one, z], [z, z, one]];
         let mut o = [z; 3];
         let mut out = WorldFrames {
@@ -113,7 +113,7 @@ impl Chain<'_> {
         };
         for i in 0..self.dof() {
             let l = self.links[i].clone();
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             match l.form {
                 LinkForm::Distal => {
                     out.axis.push(rot[2]);
@@ -141,7 +141,7 @@ impl Chain<'_> {
     pub fn coriolis_matrix(&mut self, qd: &[Id]) -> Vec<Vec<Id>> {
         let n = self.dof();
         let frames = self.world_frames();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let mut s_cols = Vec::with_capacity(n);
         let mut ds_cols = Vec::with_capacity(n);
         let mut inertias = Vec::with_capacity(n);
@@ -149,7 +149,7 @@ impl Chain<'_> {
         let mut v: Vec6 = [z; 6];
         for i in 0..n {
             let l = self.links[i].clone();
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             let u = frames.axis[i];
             let s: Vec6 = match l.kind {
                 JointKind::Revolute => {
@@ -202,7 +202,7 @@ impl Chain<'_> {
             bees.push(two_b);
         }
         // Composites from the tip.
-        let b = &mut self.low.b;
+        let b = &mut self.low.builder;
         for i in (0..n.saturating_sub(1)).rev() {
             for r in 0..6 {
                 for c in 0..6 {

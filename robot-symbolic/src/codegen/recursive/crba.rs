@@ -25,7 +25,7 @@ impl Chain<'_> {
     /// M(q), row-major with the lower half sharing the upper half's nodes.
     pub fn mass_matrix(&mut self) -> Vec<Vec<Id>> {
         let n = self.dof();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let mut m = vec![vec![z; n]; n];
         // Composite about the point of joint i's axis, frame-i axes.
         let mut inboard: Option<Composite> = None;
@@ -38,7 +38,7 @@ impl Chain<'_> {
                 inertia: l.inertia,
             };
             if let Some(child) = inboard {
-                c.m = self.low.b.add(c.m, child.m);
+                c.m = self.low.builder.add(c.m, child.m);
                 c.h = self.add3(c.h, child.h);
                 c.inertia = self.sym_add(c.inertia, child.inertia);
             }
@@ -70,7 +70,7 @@ impl Chain<'_> {
             for j in (0..i).rev() {
                 let child = self.links[j + 1].clone();
                 let lj = self.links[j].clone();
-                let b = &mut self.low.b;
+                let b = &mut self.low.builder;
                 let rf = child.rot.apply(b, f);
                 let mut rn = child.rot.apply(b, nn);
                 if child.form == LinkForm::Proximal {
@@ -90,7 +90,7 @@ impl Chain<'_> {
                 m[i][j] = e;
             }
             // This composite, as link i-1 sees it: about origin i-1, frame i-1 axes.
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             let h = l.rot.apply(b, c.h);
             let inertia = l.rot.apply_sym(b, c.inertia);
             inboard = Some(match l.form {

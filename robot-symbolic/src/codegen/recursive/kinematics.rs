@@ -34,7 +34,7 @@ impl Chain<'_> {
         let Some((p, r)) = self.tool.clone() else {
             return (rot, origin);
         };
-        let b = &mut self.low.b;
+        let b = &mut self.low.builder;
         let d = mat_vec3(b, &rot, p);
         let origin = b.add3(origin, d);
         (r.right_of(b, rot), origin)
@@ -82,7 +82,7 @@ pub fn programs(arm: &Arm) -> KinematicsPrograms {
         jacobian: build(&|c| {
             let w = c.world_frames();
             let tip = c.end_effector(&w).1;
-            let z = c.low.b.lit(0.0);
+            let z = c.low.builder.lit(0.0);
             let mut cols = Vec::with_capacity(n);
             for i in 0..n {
                 let u = w.axis[i];
@@ -117,7 +117,7 @@ pub fn programs(arm: &Arm) -> KinematicsPrograms {
             }
             let w = c.world_frames();
             let rot = w.rot[n - 1];
-            let b = &mut c.low.b;
+            let b = &mut c.low.builder;
             let to_world = |b: &mut crate::codegen::ir::Builder, x: super::spatial::V3| {
                 let t0 = b.scale3(x[0], rot[0]);
                 let t1 = b.scale3(x[1], rot[1]);

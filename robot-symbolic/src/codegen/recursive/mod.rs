@@ -31,7 +31,7 @@ pub mod rnea;
 pub mod spatial;
 
 use crate::codegen::ir::{Builder, Id, Op, Output, Program};
-use crate::codegen::lower::Lowerer;
+use crate::codegen::lower::ProgramLowering;
 use crate::derive::Arm;
 use crate::expr::Expr;
 use crate::expr::vec3::{dot, scale};
@@ -81,7 +81,7 @@ pub struct Link {
 /// An arm's links as nodes of one program under construction.
 pub struct Chain<'a> {
     /// Lowers the per-joint expressions and holds the builder.
-    pub low: Lowerer<'a>,
+    pub low: ProgramLowering<'a>,
     /// The links, base to tip.
     pub links: Vec<Link>,
     /// Acceleration of gravity in the base frame.
@@ -92,16 +92,16 @@ pub struct Chain<'a> {
 }
 
 impl VecOps for Chain<'_> {
-    fn b(&mut self) -> &mut Builder {
-        &mut self.low.b
+    fn builder(&mut self) -> &mut Builder {
+        &mut self.low.builder
     }
 }
 
 impl<'a> Chain<'a> {
     /// Lowers the geometry and inertia of every link of `arm` into a fresh builder.
     pub fn new(arm: &'a Arm) -> Chain<'a> {
-        let mut low = Lowerer::new(&arm.symbols);
-        low.b = std::mem::take(&mut low.b).with_sign_folding();
+        let mut low = ProgramLowering::new(&arm.symbols);
+        low.builder = std::mem::take(&mut low.builder).with_sign_folding();
         let mut links = Vec::with_capacity(arm.dof());
         for j in &arm.joints {
             let zero = Expr::zero();
@@ -217,7 +217,7 @@ impl<'a> Chain<'a> {
     /// The input nodes `q`, `qd` or `u` of every joint.
     pub fn inputs(&mut self, op: fn(u16) -> Op) -> Vec<Id> {
         (0..self.dof())
-            .map(|i| self.low.b.push(op(i as u16)))
+            .map(|i| self.low.builder.push(op(i as u16)))
             .collect()
     }
 
@@ -226,7 +226,7 @@ impl<'a> Chain<'a> {
         (0..self.dof())
             .map(|i| {
                 let (bv, cv) = (self.links[i].viscous, self.links[i].coulomb);
-                let b = &mut self.low.b;
+                let b = &mut self.low.builder;
                 let s = b.push(Op::Sign(qd[i]));
                 b.name(s, format!("sgn{}", i + 1));
                 let (x, y) = (b.mul(bv, qd[i]), b.mul(cv, s));
@@ -237,7 +237,7 @@ impl<'a> Chain<'a> {
 
     /// Finishes the program with these named outputs.
     pub fn finish(self, outputs: Vec<(String, Id)>) -> Program {
-        self.low.b.finish(
+        self.low.builder.finish(
             outputs
                 .into_iter()
                 .map(|(name, node)| Output { name, node })

@@ -28,7 +28,7 @@ fn named(names: Vec<String>, nodes: impl IntoIterator<Item = Id>) -> Vec<(String
 pub fn forward_dynamics(chain: &mut Chain<'_>, m: &[Vec<Id>], bias: &[Id]) -> Vec<(String, Id)> {
     let n = chain.dof();
     let tau = chain.inputs(Op::U);
-    let b = &mut chain.low.b;
+    let b = &mut chain.low.builder;
     let rhs: Vec<Id> = (0..n).map(|i| b.sub(tau[i], bias[i])).collect();
     let (qdd, pivots) = ldl_solve(b, m, &rhs);
     let diag: Vec<Id> = (0..n).map(|i| m[i][i]).collect();
@@ -95,7 +95,7 @@ pub fn programs(arm: &Arm) -> Programs {
             let (qd, qdd) = (c.inputs(Op::Qd), c.inputs(Op::U));
             let t = c.rnea(Some(&qd), Some(&qdd), true);
             let f = c.friction(&qd);
-            let tau = super::add_all(&mut c.low.b, &t, &f);
+            let tau = super::add_all(&mut c.low.builder, &t, &f);
             named(vector_names("tau", n), tau)
         }),
         // CRBA + L D L^T wins for short chains, ABA for long ones: build both, keep the
@@ -106,13 +106,13 @@ pub fn programs(arm: &Arm) -> Programs {
                 let m = c.mass_matrix();
                 let bias = c.rnea(Some(&qd), None, true);
                 let f = c.friction(&qd);
-                let bias = super::add_all(&mut c.low.b, &bias, &f);
+                let bias = super::add_all(&mut c.low.builder, &bias, &f);
                 forward_dynamics(c, &m, &bias)
             });
             let aba = build(&|c| {
                 let (qd, tau) = (c.inputs(Op::Qd), c.inputs(Op::U));
                 let f = c.friction(&qd);
-                let b = &mut c.low.b;
+                let b = &mut c.low.builder;
                 let net: Vec<Id> = (0..n).map(|i| b.sub(tau[i], f[i])).collect();
                 let (qdd, d) = c.aba(&qd, &net);
                 let mut out = named(vector_names("qdd", n), qdd);

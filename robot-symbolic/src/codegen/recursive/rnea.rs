@@ -23,12 +23,12 @@ impl Chain<'_> {
         gravity: bool,
     ) -> Vec<(V3, V3, V3)> {
         let n = self.dof();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let zero = [z; 3];
         let (mut w, mut dw) = (zero, zero);
         let mut a = if gravity {
             let g = self.gravity;
-            [0, 1, 2].map(|k| self.low.b.neg(g[k]))
+            [0, 1, 2].map(|k| self.low.builder.neg(g[k]))
         } else {
             zero
         };
@@ -41,7 +41,7 @@ impl Chain<'_> {
             // The joint's own velocity and acceleration along its axis (frame i).
             let uq = self.scale3(qdi, l.axis);
             let uqq = self.scale3(qddi, l.axis);
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             match l.form {
                 LinkForm::Distal => {
                     let (wr, dwr, ar) = (
@@ -74,7 +74,7 @@ impl Chain<'_> {
                     let t2 = self.cross(w, wp);
                     let t = self.add3(t1, t2);
                     let a1 = self.add3(a, t);
-                    let b = &mut self.low.b;
+                    let b = &mut self.low.builder;
                     let (wr, dwr) = (l.rot.apply_t(b, w), l.rot.apply_t(b, dw));
                     a = l.rot.apply_t(b, a1);
                     if revolute {
@@ -97,7 +97,7 @@ impl Chain<'_> {
     /// acceleration nodes (`None`: zero), with or without gravity.
     pub fn rnea(&mut self, qd: Option<&[Id]>, qdd: Option<&[Id]>, gravity: bool) -> Vec<Id> {
         let n = self.dof();
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let motions = self.motions(qd, qdd, gravity);
         let mut wrenches = Vec::with_capacity(n);
         for (i, &(w, dw, a)) in motions.iter().enumerate() {
@@ -136,7 +136,7 @@ impl Chain<'_> {
                     } else {
                         self.dot3(l.axis, f)
                     };
-                    let b = &mut self.low.b;
+                    let b = &mut self.low.builder;
                     child = Some((l.rot.apply(b, f), l.rot.apply(b, m)));
                 }
                 LinkForm::Proximal => {
@@ -146,7 +146,7 @@ impl Chain<'_> {
                     } else {
                         self.dot3(l.axis, f)
                     };
-                    let b = &mut self.low.b;
+                    let b = &mut self.low.builder;
                     let (rf, rn) = (l.rot.apply(b, f), l.rot.apply(b, nn));
                     let pf = self.cross(l.offset, rf);
                     child = Some((rf, self.add3(rn, pf)));
@@ -168,14 +168,14 @@ impl Chain<'_> {
     /// Kinetic energy from body-frame velocities: per link
     /// `1/2 (m v.v + 2 v.(w x h) + w.(I w))`, v the velocity of the frame origin.
     pub fn kinetic_energy(&mut self, qd: &[Id]) -> Id {
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let (mut w, mut v) = ([z; 3], [z; 3]);
         let mut twice = z;
         for i in 0..self.dof() {
             let l = self.links[i].clone();
             let uq = self.scale3(qd[i], l.axis);
             let revolute = l.kind == JointKind::Revolute;
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             match l.form {
                 LinkForm::Distal => {
                     let (wr, vr) = (l.rot.apply_t(b, w), l.rot.apply_t(b, v));
@@ -189,54 +189,54 @@ impl Chain<'_> {
                 LinkForm::Proximal => {
                     let wp = self.cross(w, l.offset);
                     let v1 = self.add3(v, wp);
-                    let b = &mut self.low.b;
+                    let b = &mut self.low.builder;
                     let (wr, vr) = (l.rot.apply_t(b, w), l.rot.apply_t(b, v1));
                     w = if revolute { self.add3(wr, uq) } else { wr };
                     v = if revolute { vr } else { self.add3(vr, uq) };
                 }
             }
             let vv = self.dot3(v, v);
-            let mvv = self.low.b.mul(l.mass, vv);
+            let mvv = self.low.builder.mul(l.mass, vv);
             let wh = self.cross(w, l.h);
             let vwh = self.dot3(v, wh);
             let iw = self.sym_mul(l.inertia, w);
             let wiw = self.dot3(w, iw);
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             let x = b.add(vwh, vwh);
             let y = b.add(mvv, x);
             let y = b.add(y, wiw);
             twice = b.add(twice, y);
         }
-        let half = self.low.b.lit(0.5);
-        self.low.b.mul(half, twice)
+        let half = self.low.builder.lit(0.5);
+        self.low.builder.mul(half, twice)
     }
 
     /// Potential energy `-sum m_i gravity . p_ci`, with gravity rotated into each frame:
     /// `gravity . p_ci = gravity . o_i + g_i . h_i`.
     pub fn potential_energy(&mut self) -> Id {
-        let z = self.low.b.lit(0.0);
+        let z = self.low.builder.lit(0.0);
         let mut g = self.gravity;
         let (mut go, mut total) = (z, z);
         for i in 0..self.dof() {
             let l = self.links[i].clone();
             match l.form {
                 LinkForm::Distal => {
-                    g = l.rot.apply_t(&mut self.low.b, g);
+                    g = l.rot.apply_t(&mut self.low.builder, g);
                     let d = self.dot3(g, l.offset);
-                    go = self.low.b.add(go, d);
+                    go = self.low.builder.add(go, d);
                 }
                 LinkForm::Proximal => {
                     let d = self.dot3(g, l.offset);
-                    go = self.low.b.add(go, d);
-                    g = l.rot.apply_t(&mut self.low.b, g);
+                    go = self.low.builder.add(go, d);
+                    g = l.rot.apply_t(&mut self.low.builder, g);
                 }
             }
             let gh = self.dot3(g, l.h);
-            let b = &mut self.low.b;
+            let b = &mut self.low.builder;
             let mgo = b.mul(l.mass, go);
             let s = b.add(mgo, gh);
             total = b.add(total, s);
         }
-        self.low.b.neg(total)
+        self.low.builder.neg(total)
     }
 }

@@ -29,35 +29,35 @@ pub const fn sym_index(r: usize, c: usize) -> usize {
 /// Vector arithmetic over a builder.
 pub trait VecOps {
     /// The builder.
-    fn b(&mut self) -> &mut Builder;
+    fn builder(&mut self) -> &mut Builder;
 
     /// The zero vector.
     fn zero3(&mut self) -> V3 {
-        let z = self.b().lit(0.0);
+        let z = self.builder().lit(0.0);
         [z; 3]
     }
 
     /// `x + y`.
     fn add3(&mut self, x: V3, y: V3) -> V3 {
-        let b = self.b();
+        let b = self.builder();
         [b.add(x[0], y[0]), b.add(x[1], y[1]), b.add(x[2], y[2])]
     }
 
     /// `x - y`.
     fn sub3(&mut self, x: V3, y: V3) -> V3 {
-        let b = self.b();
+        let b = self.builder();
         [b.sub(x[0], y[0]), b.sub(x[1], y[1]), b.sub(x[2], y[2])]
     }
 
     /// `s x`.
     fn scale3(&mut self, s: Id, x: V3) -> V3 {
-        let b = self.b();
+        let b = self.builder();
         [b.mul(s, x[0]), b.mul(s, x[1]), b.mul(s, x[2])]
     }
 
     /// `x . y`.
     fn dot3(&mut self, x: V3, y: V3) -> Id {
-        let b = self.b();
+        let b = self.builder();
         let (p, q, r) = (b.mul(x[0], y[0]), b.mul(x[1], y[1]), b.mul(x[2], y[2]));
         let s = b.add(p, q);
         b.add(s, r)
@@ -65,7 +65,7 @@ pub trait VecOps {
 
     /// `x cross y`.
     fn cross(&mut self, x: V3, y: V3) -> V3 {
-        let b = self.b();
+        let b = self.builder();
         let mut c = [0; 3];
         for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
             let (p, q) = (b.mul(x[i], y[j]), b.mul(x[j], y[i]));
@@ -76,7 +76,7 @@ pub trait VecOps {
 
     /// `S x` for a symmetric matrix.
     fn sym_mul(&mut self, s: Sym3, x: V3) -> V3 {
-        let b = self.b();
+        let b = self.builder();
         let mut out = [0; 3];
         for (r, o) in out.iter_mut().enumerate() {
             let t: Vec<Id> = (0..3).map(|c| b.mul(s[sym_index(r, c)], x[c])).collect();
@@ -88,7 +88,7 @@ pub trait VecOps {
 
     /// `x + y` for symmetric matrices.
     fn sym_add(&mut self, x: Sym3, y: Sym3) -> Sym3 {
-        let b = self.b();
+        let b = self.builder();
         std::array::from_fn(|k| b.add(x[k], y[k]))
     }
 
@@ -102,7 +102,7 @@ pub trait VecOps {
         // Diagonal: I_xx + p_y t_y + p_z t_z with t = h + h'; off-diagonal:
         // I_xy - p_x h_y - p_y h'_x.
         let t = self.add3(h, h2);
-        let b = self.b();
+        let b = self.builder();
         let mut out = inertia;
         for (r, (i, j)) in [(0usize, (1usize, 2usize)), (1, (0, 2)), (2, (0, 1))] {
             let (x, y) = (b.mul(p[i], t[i]), b.mul(p[j], t[j]));
@@ -121,7 +121,7 @@ pub trait VecOps {
 }
 
 impl VecOps for Builder {
-    fn b(&mut self) -> &mut Builder {
+    fn builder(&mut self) -> &mut Builder {
         self
     }
 }
