@@ -20,13 +20,16 @@
 //!
 //! # Evaluation
 //!
-//! evalexpr's tree evaluation allocates at every node, which made a text torque cost
-//! about 15 times a closure's in an RK4 step of the lecture's arm. So the trees are
-//! compiled once, when parsing, into one register program for all joints (`compile`,
-//! `tape`): equal subexpressions of the joints computed once, constants folded, no
-//! allocation when evaluating. It gives evalexpr's values bit for bit. What the program
-//! cannot express exactly as evalexpr does (strings, tuples as values, integer builtins,
-//! `;` chains, ...) stays with evalexpr's tree for that joint, with its answers and errors.
+//! evalexpr's tree evaluation allocates at every node, which made an RK4 step of the
+//! lecture's arm with a text torque cost 16 times the step with the same torque as a
+//! closure (2.0 us against 0.12 us). So the trees are compiled once, when parsing, into one
+//! register program for all joints (`compile`, `tape`): equal subexpressions of the joints
+//! computed once, constants folded, a product used once by a sum fused with it, no
+//! allocation when evaluating; the step now costs about 1.45 times the closure's
+//! (`cargo bench -p robot-runtime --bench torque`). It gives evalexpr's values bit for bit.
+//! What the program cannot express exactly as evalexpr does (strings, tuples as values,
+//! integer builtins, `;` chains, ...) stays with evalexpr's tree for that joint, with its
+//! answers and errors.
 
 mod compile;
 mod tape;
