@@ -817,19 +817,10 @@ pub(super) fn arm_points<const N: usize, D: Dynamics<N>>(
         .collect()
 }
 
-/// The arm's reach in the drawing plane: the sum over links of each link's longest
-/// drawn length over the run. For revolute joints that is the sum of the link lengths
-/// (the lecture's a1 + a2); a prismatic joint counts with its largest extension.
+/// The GIF's reach: [`animate::reach_of`] (the sum of the links' longest drawn lengths), or
+/// 1 m when the frames have none (no links, or all of zero length), as a drawing needs one.
 pub(super) fn reach(frames: &[Vec<[f64; 2]>]) -> f64 {
-    let links = frames.first().map_or(0, |f| f.len().saturating_sub(1));
-    let r: f64 = (0..links)
-        .map(|i| {
-            frames
-                .iter()
-                .map(|f| (f[i + 1][0] - f[i][0]).hypot(f[i + 1][1] - f[i][1]))
-                .fold(0.0, f64::max)
-        })
-        .sum();
+    let r = animate::reach_of(frames);
     if r.is_finite() && r > 0.0 { r } else { 1.0 }
 }
 

@@ -173,13 +173,22 @@ pub fn project_view(frames: &[Vec<[f64; 3]>], view: View) -> Vec<Vec<[f64; 2]>> 
         .collect()
 }
 
-/// The largest distance of any point from the origin, a fallback `reach` when the
-/// link lengths are not at hand (0 for no points; non-finite points are ignored).
+/// The arm's reach in the drawing plane, for [`Animation::reach`](super::Animation): the
+/// sum over the links (consecutive points of a frame) of each link's longest drawn length
+/// over all frames. For revolute joints that is the sum of the link lengths (the lecture's
+/// a1 + a2), whatever the poses; a prismatic joint counts with its largest extension. It is
+/// never less than any point's distance from the base (the first point). 0 for no frames or
+/// one point per frame; a NaN point is skipped, an infinite one makes the reach infinite;
+/// frames shorter than the first count with the links they have.
 pub fn reach_of(frames: &[Vec<[f64; 2]>]) -> f64 {
-    frames
-        .iter()
-        .flatten()
-        .map(|p| p[0].hypot(p[1]))
-        .filter(|r| r.is_finite())
-        .fold(0.0, f64::max)
+    let links = frames.first().map_or(0, |f| f.len().saturating_sub(1));
+    (0..links)
+        .map(|i| {
+            frames
+                .iter()
+                .filter_map(|f| Some((f.get(i)?, f.get(i + 1)?)))
+                .map(|(a, b)| (b[0] - a[0]).hypot(b[1] - a[1]))
+                .fold(0.0, f64::max)
+        })
+        .sum()
 }
