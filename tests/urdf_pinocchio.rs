@@ -37,11 +37,7 @@ fn vecf(v: &Value) -> Vec<f64> {
 }
 
 fn matf(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .flat_map(vecf)
-        .collect()
+    v.as_array().unwrap().iter().flat_map(vecf).collect()
 }
 
 fn run(p: &Program, params: &[f64], q: &[f64], qd: &[f64], u: &[f64]) -> Vec<f64> {
