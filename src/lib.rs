@@ -60,10 +60,11 @@
 //!
 //! | feature | adds | pulls in |
 //! |---|---|---|
-//! | `cli` | the `robot-sim` binary (implies `symbolic` and `plots`) | clap, indicatif, libc, serde, serde_json, toml |
+//! | `cli` | the `robot-sim` binary (implies `symbolic`, `plots` and `text-torques`) | clap, indicatif, libc, serde, serde_json, toml |
 //! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time) | robot-symbolic (without its macro expansion) |
 //! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots` | plotters, png, gif |
 //! | `sweeps` | `sweep`: parameter sweeps on a thread pool | rayon |
+//! | `text-torques` | `ExprTorque`: torques from text expressions (`simulate --tau`) | evalexpr |
 //!
 //! The macro itself always runs the symbolic core, at compile time, in the proc-macro.
 

@@ -3,11 +3,13 @@
 //! error, a 20 % mass mismatch, torque saturation, user controllers, and `g1..gN` in
 //! torque expressions.
 
+#[cfg(feature = "text-torques")]
+use robot_sim::ExprTorque;
 use robot_sim::control::profile::{Profile, Shape};
 use robot_sim::control::{ClosedLoop, Gains, Law, Tracker, tracking_stats};
 use robot_sim::models::Planar2R;
 use robot_sim::nalgebra::SVector;
-use robot_sim::{Dynamics, ExprTorque, IntegratorKind, SimConfig, Trajectory, simulate};
+use robot_sim::{Dynamics, IntegratorKind, SimConfig, Trajectory, simulate};
 use std::f64::consts::FRAC_PI_2;
 
 type V2 = SVector<f64, 2>;
@@ -324,6 +326,7 @@ fn a_user_controller_is_a_closure() {
 }
 
 #[test]
+#[cfg(feature = "text-torques")]
 fn torque_expressions_see_the_gravity_terms() {
     let mut arm = Planar2R::default();
     arm.params.c1 = 0.0;

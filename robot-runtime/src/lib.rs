@@ -1,5 +1,9 @@
 //! Runtime of robot-sim: the [`Dynamics`] trait that every generated arm implements,
 //! forward dynamics, integrators, torque inputs, trajectories and their outputs.
+//!
+//! Cargo features, all on by default: `plots` (`plot`, `animate`, `html`, `control::plots`:
+//! plotters, png, gif), `sweeps` (`sweep`: rayon), `text-torques` (`ExprTorque`: evalexpr).
+//! Without them the crate needs nalgebra and thiserror only.
 
 pub mod atomic;
 pub mod control;
@@ -23,7 +27,9 @@ pub mod plot;
 pub use control::{ClosedLoop, Controller};
 pub use dynamics::{Dynamics, Terms, sign};
 pub use forward::{DynamicsError, FrictionModel, forward_dynamics};
-pub use input::{ConstantTorque, ExprTorque, TorqueInput, ZeroTorque};
+#[cfg(feature = "text-torques")]
+pub use input::ExprTorque;
+pub use input::{ConstantTorque, TorqueInput, ZeroTorque};
 pub use integrate::{IntegratorKind, SimConfig, SimError, simulate};
 pub use kinematics::Kinematics;
 pub use nalgebra;

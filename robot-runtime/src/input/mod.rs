@@ -6,13 +6,16 @@
 //! `Fn(f64, &SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>` are inputs as they are.
 //!
 //! Text expressions ([`ExprTorque`], in the `text` module: the only part that needs
-//! evalexpr) are parsed once and compiled into a small register program; see its docs.
+//! evalexpr, the `text-torques` feature) are parsed once and compiled into a small register
+//! program; see its docs.
 
+#[cfg(feature = "text-torques")]
 mod text;
 
 use nalgebra::SVector;
 use thiserror::Error;
 
+#[cfg(feature = "text-torques")]
 pub use text::{ExprTorque, MAX_NESTING, MAX_OPERATORS, MAX_TEXT_LEN, WithArm};
 
 /// A torque law for an `N`-joint arm.
