@@ -275,7 +275,7 @@ impl<const N: usize> RuntimeModel<N> {
     }
 
     fn compile(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
-        let derivation = |e: robot_symbolic::symbols::LowerError| RuntimeModelError::Derivation {
+        let derivation = |e: robot_symbolic::LowerError| RuntimeModelError::Derivation {
             model: model.name.clone(),
             message: e.to_string(),
         };

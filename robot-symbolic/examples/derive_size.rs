@@ -17,7 +17,12 @@ fn main() {
     for method in [Method::NewtonEuler, Method::Lagrange] {
         let t = Instant::now();
         let eq = Equations::derive(&loaded.model, &mode, method).unwrap();
-        let m: usize = eq.mass_matrix.iter().flatten().map(|e| e.term_count()).sum();
+        let m: usize = eq
+            .mass_matrix
+            .iter()
+            .flatten()
+            .map(|e| e.term_count())
+            .sum();
         let v: usize = eq.other_effects.iter().map(|e| e.term_count()).sum();
         let g: usize = eq.gravity.iter().map(|e| e.term_count()).sum();
         let c: usize = eq.coriolis.iter().flatten().map(|e| e.term_count()).sum();

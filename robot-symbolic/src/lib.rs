@@ -23,6 +23,6 @@ pub mod symbols;
 
 pub use derive::{Equations, Method};
 pub use expr::{Expr, Notation, Printer};
-pub use lowering::ParamMode;
+pub use lowering::{LowerError, ParamMode};
 pub use rational::Rat;
 pub use symbols::Symbols;

@@ -4,7 +4,7 @@
 
 pub use crate::expr::JointVar;
 use crate::expr::{Angle, Expr, Names, Var};
-use crate::model::{JointKind, PExpr};
+use crate::model::{EvalError, JointKind, PExpr};
 use std::collections::HashMap;
 
 /// What a polynomial symbol stands for.
@@ -48,10 +48,28 @@ pub struct JointSymbol {
     pub kind: JointKind,
 }
 
-/// An error while lowering an expression.
+/// Why a symbol or a constant angle has no finite value at the given parameter values.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct LowerError(pub String);
+pub enum ValueError {
+    /// Its defining expression does not evaluate.
+    #[error("{name}: {source}")]
+    Eval {
+        /// The symbol's or angle's name.
+        name: String,
+        /// Why.
+        source: EvalError,
+    },
+    /// Its value is infinite or NaN.
+    #[error("{name} = {definition} is not a finite number ({value})")]
+    NotFinite {
+        /// The symbol's or angle's name.
+        name: String,
+        /// Its defining expression.
+        definition: Box<PExpr>,
+        /// Its value.
+        value: f64,
+    },
+}
 
 /// The symbol table of one derivation.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -131,7 +149,7 @@ impl Symbols {
     pub fn values(
         &self,
         overrides: &HashMap<String, f64>,
-    ) -> Result<(Vec<f64>, Vec<f64>), LowerError> {
+    ) -> Result<(Vec<f64>, Vec<f64>), ValueError> {
         let mut params: HashMap<&str, f64> = HashMap::new();
         for (n, v) in &self.folded {
             params.insert(n, *v);
@@ -145,16 +163,19 @@ impl Symbols {
             params.insert(n, *v);
         }
         let lookup = |n: &str| params.get(n).copied();
-        let ev = |e: &PExpr, what: &str| {
-            let v = e
-                .eval(&lookup)
-                .map_err(|m| LowerError(format!("{what}: {m}")))?;
+        let ev = |e: &PExpr, name: &str| {
+            let v = e.eval(&lookup).map_err(|source| ValueError::Eval {
+                name: name.to_owned(),
+                source,
+            })?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(LowerError(format!(
-                    "{what} = {e} is not a finite number ({v})"
-                )))
+                Err(ValueError::NotFinite {
+                    name: name.to_owned(),
+                    definition: Box::new(e.clone()),
+                    value: v,
+                })
             }
         };
         let mut syms = Vec::with_capacity(self.symbols.len());

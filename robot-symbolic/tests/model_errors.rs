@@ -716,7 +716,7 @@ mass = "m1"
     assert!(model.set_parameter("m1", 3.0).is_ok());
     assert_eq!(model.parameter_values()("m1"), Some(3.0));
     assert_eq!(
-        model.set_parameter("m9", 1.0),
+        model.set_parameter("m9", 1.0).map_err(|e| e.to_string()),
         Err("unknown parameter `m9`; the model has: g, m1, k".to_owned())
     );
     let lookup = model.parameter_values();

@@ -76,7 +76,7 @@ impl std::fmt::Display for CliError {
 pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
     let bad = |why: String| CliError::input(format!("{what}: `{text}` is not a number ({why})"));
     let e = PExpr::parse(text.trim()).map_err(|e| bad(e.to_string()))?;
-    let v = e.eval(&|_| None).map_err(bad)?;
+    let v = e.eval(&|_| None).map_err(|why| bad(why.to_string()))?;
     if v.is_finite() {
         Ok(v)
     } else {

@@ -42,7 +42,7 @@ pub mod tape;
 #[cfg(feature = "expand")]
 pub use expand::{ItemInfo, expand_fallback, expand_model};
 pub use ir::{Builder, Id, Node, Op, OpCounts, Output, Program, Stage};
-pub use select::{Choice, Strategy, choose};
+pub use select::{Choice, Strategy, UnknownStrategy, choose};
 pub use tape::Tape;
 
 use crate::derive::Equations;

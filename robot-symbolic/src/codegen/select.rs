@@ -3,9 +3,10 @@
 use super::recursive::kinematics::KinematicsPrograms;
 use super::{Programs, program_for, recursive};
 use crate::derive::{Arm, Equations, Method};
+use crate::lowering::LowerError;
 use crate::lowering::ParamMode;
 use crate::model::{Joint, Model, PExpr, Placement};
-use crate::symbols::{LowerError, Symbols};
+use crate::symbols::Symbols;
 
 /// How the programs are chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -20,17 +21,20 @@ pub enum Strategy {
     Recursive,
 }
 
-impl std::str::FromStr for Strategy {
-    type Err = String;
+/// A strategy name [`Strategy`]'s `FromStr` does not know.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown strategy `{0}`; valid: auto, closed-form, recursive")]
+pub struct UnknownStrategy(pub String);
 
-    fn from_str(s: &str) -> Result<Self, String> {
+impl std::str::FromStr for Strategy {
+    type Err = UnknownStrategy;
+
+    fn from_str(s: &str) -> Result<Self, UnknownStrategy> {
         match s {
             "auto" => Ok(Strategy::Auto),
             "closed-form" => Ok(Strategy::ClosedForm),
             "recursive" => Ok(Strategy::Recursive),
-            _ => Err(format!(
-                "unknown strategy `{s}`; valid: auto, closed-form, recursive"
-            )),
+            _ => Err(UnknownStrategy(s.to_owned())),
         }
     }
 }

@@ -6,10 +6,11 @@ pub mod newton_euler;
 
 use crate::expr::vec3::{self, Mat3, Vec3, add, dot, mat_vec};
 use crate::expr::{Expr, Var};
+use crate::lowering::LowerError;
 use crate::lowering::{LoweredJoint, LoweredModel, LoweredTool, ParamMode, lower_model};
 use crate::model::Model;
 use crate::rational::Rat;
-use crate::symbols::{LowerError, Symbols};
+use crate::symbols::Symbols;
 use kinematics::{LinkFrame, forward_chain, link_frame};
 
 /// A model lowered to canonical expressions, ready for a derivation.

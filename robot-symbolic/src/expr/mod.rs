@@ -23,6 +23,7 @@ pub mod vec3;
 
 pub use eval::{EvalContext, TrigCache, sign};
 pub use names::{JointVar, Names};
+pub use parse::ParseError;
 pub use print::{Notation, Printer};
 pub use term::{Angle, Freq, Mono, TermKey, Var, combine_freq};
 

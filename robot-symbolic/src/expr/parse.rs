@@ -9,6 +9,81 @@
 use super::{Angle, Expr, Freq, JointVar, Names, Var};
 use crate::rational::Rat;
 
+/// Why a text is not an expression over the state (see the module documentation).
+///
+/// A token is shown as the parser holds it: `` `Op('*')` ``, `` `Ident("x")` ``.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ParseError {
+    /// A character that starts no token.
+    #[error("unexpected character `{character}` at offset {offset}")]
+    UnexpectedCharacter {
+        /// The character.
+        character: char,
+        /// Its byte offset.
+        offset: usize,
+    },
+    /// A joint angle or `pi` outside `cos()` and `sin()`.
+    #[error("an angle (q of a revolute joint, or pi) may only appear inside cos() or sin()")]
+    AngleOutsideTrig,
+    /// A non-angle where an angle is needed (inside `cos()`, `sin()`, or added to one).
+    #[error("`{0:?}` is not an angle: use joint angles, constant angles and pi")]
+    NotAnAngle(Expr),
+    /// A division by something other than a nonzero number.
+    #[error("division only by a nonzero number")]
+    DivisionByNonNumber,
+    /// An angle times something other than a number.
+    #[error("an angle may only be multiplied by a number")]
+    AngleTimesNonNumber,
+    /// An angle times an angle.
+    #[error("product of two angles")]
+    ProductOfAngles,
+    /// Parentheses and calls nested deeper than the parser goes.
+    #[error("expression nested more than {} levels deep", MAX_DEPTH)]
+    NestedTooDeep,
+    /// An exponent that does not fit a `u32`.
+    #[error("exponent `{0}` is not a small integer")]
+    ExponentNotSmall(String),
+    /// A `^` not followed by an integer.
+    #[error("`^` takes an integer exponent")]
+    ExponentNotInteger,
+    /// A negative exponent.
+    #[error("negative exponents are not supported")]
+    NegativeExponent,
+    /// A number that is not a decimal literal.
+    #[error("bad number `{0}`")]
+    BadNumber(String),
+    /// A `(` without its `)`.
+    #[error("missing `)`")]
+    MissingCloseParen,
+    /// A name that is no parameter, constant angle or joint variable.
+    #[error("unknown name `{0}`")]
+    UnknownName(String),
+    /// A token where an operand should come (as the parser shows tokens).
+    #[error("unexpected `{0}`")]
+    UnexpectedToken(String),
+    /// The text ends where an operand should come.
+    #[error("unexpected end of expression")]
+    UnexpectedEnd,
+    /// An angle combination with a non-integer coefficient.
+    #[error("angle coefficients must be integers")]
+    NonIntegerAngleCoefficient,
+    /// A constant phase that is not a multiple of pi/2.
+    #[error("only multiples of pi/2 are exact")]
+    InexactPhase,
+    /// `sign()` of zero.
+    #[error("sign() of zero")]
+    SignOfZero,
+    /// `sign()` of anything but a joint velocity.
+    #[error("sign() takes a joint velocity: sign(qd1)")]
+    SignNotOfVelocity,
+    /// A call of a function that does not exist.
+    #[error("unknown function `{0}`")]
+    UnknownFunction(String),
+    /// A token after a complete expression (as the parser shows tokens).
+    #[error("unexpected `{0}` after the expression")]
+    TrailingToken(String),
+}
+
 #[derive(Clone, Debug, PartialEq)]
 enum Token {
     Num(String),
@@ -16,7 +91,7 @@ enum Token {
     Op(char),
 }
 
-fn lex(s: &str) -> Result<Vec<Token>, String> {
+fn lex(s: &str) -> Result<Vec<Token>, ParseError> {
     let b = s.as_bytes();
     let mut i = 0;
     let mut out = Vec::new();
@@ -54,7 +129,10 @@ fn lex(s: &str) -> Result<Vec<Token>, String> {
             out.push(Token::Op(c));
             i += 1;
         } else {
-            return Err(format!("unexpected character `{c}` at offset {i}"));
+            return Err(ParseError::UnexpectedCharacter {
+                character: c,
+                offset: i,
+            });
         }
     }
     Ok(out)
@@ -86,24 +164,20 @@ fn joint_index(name: &str, prefix: &str, n: usize) -> Option<usize> {
     (rest.chars().all(|c| c.is_ascii_digit()) && i >= 1 && i <= n).then(|| i - 1)
 }
 
-fn to_expr(v: Value) -> Result<Expr, String> {
+fn to_expr(v: Value) -> Result<Expr, ParseError> {
     match v {
         Value::Expr(e) => Ok(e),
         Value::Angle(k, pi) if k.is_empty() && pi.is_zero() => Ok(Expr::zero()),
-        Value::Angle(..) => Err(
-            "an angle (q of a revolute joint, or pi) may only appear inside cos() or sin()".into(),
-        ),
+        Value::Angle(..) => Err(ParseError::AngleOutsideTrig),
     }
 }
 
-fn to_angle(v: Value) -> Result<(Vec<(Angle, Rat)>, Rat), String> {
+fn to_angle(v: Value) -> Result<(Vec<(Angle, Rat)>, Rat), ParseError> {
     match v {
         Value::Angle(k, pi) => Ok((k, pi)),
         Value::Expr(e) => match e.as_constant() {
             Some(c) if c.is_zero() => Ok((vec![], Rat::ZERO)),
-            _ => Err(format!(
-                "`{e:?}` is not an angle: use joint angles, constant angles and pi"
-            )),
+            _ => Err(ParseError::NotAnAngle(e)),
         },
     }
 }
@@ -135,7 +209,7 @@ impl Parser<'_> {
         }
     }
 
-    fn sum(&mut self) -> Result<Value, String> {
+    fn sum(&mut self) -> Result<Value, ParseError> {
         let mut acc = self.product()?;
         loop {
             let s = if self.eat('+') {
@@ -159,7 +233,7 @@ impl Parser<'_> {
         }
     }
 
-    fn product(&mut self) -> Result<Value, String> {
+    fn product(&mut self) -> Result<Value, ParseError> {
         let mut acc = self.unary()?;
         loop {
             if self.eat('*') {
@@ -170,7 +244,7 @@ impl Parser<'_> {
                 let c = r
                     .as_constant()
                     .filter(|c| !c.is_zero())
-                    .ok_or("division only by a nonzero number")?;
+                    .ok_or(ParseError::DivisionByNonNumber)?;
                 acc = self.mul(
                     acc,
                     Value::Expr(Expr::constant(c.recip().expect("nonzero"))),
@@ -181,23 +255,21 @@ impl Parser<'_> {
         }
     }
 
-    fn mul(&self, a: Value, b: Value) -> Result<Value, String> {
+    fn mul(&self, a: Value, b: Value) -> Result<Value, ParseError> {
         match (a, b) {
             (Value::Angle(k, p), Value::Expr(e)) | (Value::Expr(e), Value::Angle(k, p)) => {
-                let c = e
-                    .as_constant()
-                    .ok_or("an angle may only be multiplied by a number")?;
+                let c = e.as_constant().ok_or(ParseError::AngleTimesNonNumber)?;
                 Ok(Value::Angle(
                     k.into_iter().map(|(a, x)| (a, &x * &c)).collect(),
                     &p * &c,
                 ))
             }
-            (Value::Angle(..), Value::Angle(..)) => Err("product of two angles".into()),
+            (Value::Angle(..), Value::Angle(..)) => Err(ParseError::ProductOfAngles),
             (Value::Expr(a), Value::Expr(b)) => Ok(Value::Expr(a.mul(&b))),
         }
     }
 
-    fn unary(&mut self) -> Result<Value, String> {
+    fn unary(&mut self) -> Result<Value, ParseError> {
         // A run of signs is counted, not recursed into: `- - - x` is one negation.
         let mut negative = false;
         loop {
@@ -217,11 +289,9 @@ impl Parser<'_> {
 
     /// Parentheses and calls nest through here; the depth limit keeps absurd input from
     /// overflowing the stack.
-    fn nested(&mut self) -> Result<Value, String> {
+    fn nested(&mut self) -> Result<Value, ParseError> {
         if self.depth >= MAX_DEPTH {
-            return Err(format!(
-                "expression nested more than {MAX_DEPTH} levels deep"
-            ));
+            return Err(ParseError::NestedTooDeep);
         }
         self.depth += 1;
         let v = self.sum();
@@ -229,7 +299,7 @@ impl Parser<'_> {
         v
     }
 
-    fn power(&mut self) -> Result<Value, String> {
+    fn power(&mut self) -> Result<Value, ParseError> {
         let base = self.atom()?;
         if self.eat('^') {
             let neg = self.eat('-');
@@ -237,32 +307,32 @@ impl Parser<'_> {
                 Some(Token::Num(n)) => {
                     self.pos += 1;
                     n.parse::<u32>()
-                        .map_err(|_| format!("exponent `{n}` is not a small integer"))?
+                        .map_err(|_| ParseError::ExponentNotSmall(n.clone()))?
                 }
-                _ => return Err("`^` takes an integer exponent".into()),
+                _ => return Err(ParseError::ExponentNotInteger),
             };
             if neg {
-                return Err("negative exponents are not supported".into());
+                return Err(ParseError::NegativeExponent);
             }
             return Ok(Value::Expr(to_expr(base)?.pow(e)));
         }
         Ok(base)
     }
 
-    fn atom(&mut self) -> Result<Value, String> {
+    fn atom(&mut self) -> Result<Value, ParseError> {
         let n = self.names.dof();
         match self.peek().cloned() {
             Some(Token::Num(s)) => {
                 self.pos += 1;
                 Ok(Value::Expr(Expr::constant(
-                    Rat::parse_decimal(&s).ok_or(format!("bad number `{s}`"))?,
+                    Rat::parse_decimal(&s).ok_or_else(|| ParseError::BadNumber(s.clone()))?,
                 )))
             }
             Some(Token::Op('(')) => {
                 self.pos += 1;
                 let v = self.nested()?;
                 if !self.eat(')') {
-                    return Err("missing `)`".into());
+                    return Err(ParseError::MissingCloseParen);
                 }
                 Ok(v)
             }
@@ -271,7 +341,7 @@ impl Parser<'_> {
                 if self.eat('(') {
                     let arg = self.nested()?;
                     if !self.eat(')') {
-                        return Err("missing `)`".into());
+                        return Err(ParseError::MissingCloseParen);
                     }
                     return self.call(&id, arg);
                 }
@@ -293,25 +363,25 @@ impl Parser<'_> {
                 if let Some(a) = self.names.find_const_angle(&id) {
                     return Ok(Value::Angle(vec![(Angle::Const(a), Rat::ONE)], Rat::ZERO));
                 }
-                Err(format!("unknown name `{id}`"))
+                Err(ParseError::UnknownName(id))
             }
-            Some(t) => Err(format!("unexpected `{t:?}`")),
-            None => Err("unexpected end of expression".into()),
+            Some(t) => Err(ParseError::UnexpectedToken(format!("{t:?}"))),
+            None => Err(ParseError::UnexpectedEnd),
         }
     }
 
-    fn call(&self, f: &str, arg: Value) -> Result<Value, String> {
+    fn call(&self, f: &str, arg: Value) -> Result<Value, ParseError> {
         match f {
             "cos" | "sin" => {
                 let (k, pi) = to_angle(arg)?;
                 let mut freq: Freq = Vec::new();
                 for (a, c) in k {
-                    let c = c.to_i64().ok_or("angle coefficients must be integers")?;
+                    let c = c.to_i64().ok_or(ParseError::NonIntegerAngleCoefficient)?;
                     freq.push((a, c as i32));
                 }
                 let quarters = (&pi * &Rat::int(2))
                     .to_i64()
-                    .ok_or("only multiples of pi/2 are exact")?;
+                    .ok_or(ParseError::InexactPhase)?;
                 let q = quarters.rem_euclid(4) as i32;
                 Ok(Value::Expr(if f == "cos" {
                     Expr::cos(freq, q)
@@ -321,15 +391,15 @@ impl Parser<'_> {
             }
             "sign" => {
                 let e = to_expr(arg)?;
-                let (k, _) = e.terms().next().ok_or("sign() of zero")?;
+                let (k, _) = e.terms().next().ok_or(ParseError::SignOfZero)?;
                 match (e.term_count(), k.monomial.as_slice()) {
                     (1, [(Var::Qd(i), 1)]) if k.angles.is_empty() => {
                         Ok(Value::Expr(Expr::var(Var::Sgn(*i))))
                     }
-                    _ => Err("sign() takes a joint velocity: sign(qd1)".into()),
+                    _ => Err(ParseError::SignNotOfVelocity),
                 }
             }
-            _ => Err(format!("unknown function `{f}`")),
+            _ => Err(ParseError::UnknownFunction(f.to_owned())),
         }
     }
 }
@@ -337,7 +407,7 @@ impl Parser<'_> {
 impl Expr {
     /// Parses an expression over a model's parameters and state (see the module docs), with
     /// the names of `names` (a [`crate::Symbols`], say).
-    pub fn parse(text: &str, names: &dyn Names) -> Result<Expr, String> {
+    pub fn parse(text: &str, names: &dyn Names) -> Result<Expr, ParseError> {
         let mut p = Parser {
             tokens: lex(text)?,
             pos: 0,
@@ -346,10 +416,7 @@ impl Expr {
         };
         let v = p.sum()?;
         if p.pos != p.tokens.len() {
-            return Err(format!(
-                "unexpected `{:?}` after the expression",
-                p.tokens[p.pos]
-            ));
+            return Err(ParseError::TrailingToken(format!("{:?}", p.tokens[p.pos])));
         }
         to_expr(v)
     }

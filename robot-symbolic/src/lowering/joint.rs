@@ -1,11 +1,12 @@
 //! Lowering whole joints: a DH row or a general frame becomes exact canonical geometry, and
 //! the link's inertia and friction canonical expressions.
 
+use super::LowerError;
 use super::{CanonicalLowering, ParamMode};
 use crate::expr::{Angle, Expr, Var, combine_freq};
 use crate::model::frame::{quarter_turn_expr, quarter_turns};
 use crate::model::{DhConvention, DhRow, Joint, JointFrame, JointKind, Model, PExpr, Placement};
-use crate::symbols::{LowerError, Symbols};
+use crate::symbols::Symbols;
 
 /// An elementary rotation about a coordinate axis by an angle with these cosine and sine.
 #[derive(Clone, Debug, PartialEq)]
@@ -126,16 +127,17 @@ pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<LoweredModel, Lowe
     let mut joints = Vec::with_capacity(model.joints.len());
     for (i, j) in model.joints.iter().enumerate() {
         let n = i + 1;
-        let ctx = |what: &str, e: LowerError| {
-            LowerError(format!("joint {n} ({}): {what}: {}", j.name, e.0))
+        let ctx = |quantity: &'static str, e: LowerError| LowerError::InJoint {
+            joint: n,
+            name: j.name.clone(),
+            quantity,
+            source: Box::new(e),
         };
         let placement = match &j.placement {
             Placement::Dh(row) => {
-                let conv = model.dh.ok_or_else(|| {
-                    LowerError(format!(
-                        "joint {n} ({}): a DH row in a model with `dh = \"none\"`",
-                        j.name
-                    ))
+                let conv = model.dh.ok_or_else(|| LowerError::DhRowWithoutConvention {
+                    joint: n,
+                    name: j.name.clone(),
                 })?;
                 lower_dh(&mut low, row, conv, j.kind, i).map_err(|(w, e)| ctx(w, e))?
             }
@@ -149,12 +151,12 @@ pub fn lower_model(model: &Model, mode: &ParamMode) -> Result<LoweredModel, Lowe
     for (k, g) in model.gravity.iter().enumerate() {
         gravity[k] = low
             .scalar(g)
-            .map_err(|e| LowerError(format!("gravity: {}", e.0)))?;
+            .map_err(|e| LowerError::InGravity(Box::new(e)))?;
     }
     let tool = match &model.tool {
         None => None,
         Some(t) => {
-            let err = |e: LowerError| LowerError(format!("tool: {}", e.0));
+            let err = |e: LowerError| LowerError::InTool(Box::new(e));
             let fixed = rpy_turns(&mut low, &t.rpy, "tool").map_err(err)?;
             let mut origin: [Expr; 3] = Default::default();
             for k in 0..3 {
@@ -251,14 +253,11 @@ fn lower_frame(
     for k in 0..3 {
         u[k] = f.axis[k]
             .eval(&|_| None)
-            .map_err(|m| ("axis", LowerError(m)))?;
+            .map_err(|m| ("axis", LowerError::AxisNotANumber(m)))?;
     }
     let norm = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
     if !(norm.is_finite() && norm > 0.0) {
-        return Err((
-            "axis",
-            LowerError("the axis is not a nonzero vector".into()),
-        ));
+        return Err(("axis", LowerError::ZeroAxis));
     }
     let u = u.map(|x| x / norm);
     let q = Expr::var(Var::Q(i as u16));

@@ -9,14 +9,16 @@
 //!
 //! [`joint`] lowers whole joints (DH rows or general frames) and the gravity vector.
 
+mod error;
 mod joint;
 
 use crate::expr::{Angle, Expr, Freq, Var};
 use crate::model::{Func, Model, PExpr};
 use crate::rational::Rat;
-use crate::symbols::{ConstAngle, JointSymbol, LowerError, Symbol, SymbolKind, Symbols};
+use crate::symbols::{ConstAngle, JointSymbol, Symbol, SymbolKind, Symbols};
 use std::collections::HashMap;
 
+pub use error::LowerError;
 pub use joint::{
     LoweredJoint, LoweredModel, LoweredPlacement, LoweredTool, Turn, lower_model, plane,
 };
@@ -145,23 +147,19 @@ impl CanonicalLowering {
                         Some(v) => rat_of_f64(*v),
                         None => Rat::parse_decimal(&p.value_text).or_else(|| rat_of_f64(p.value)),
                     }
-                    .ok_or_else(|| {
-                        LowerError(format!(
-                            "parameter `{}` = {v} is not a finite number",
-                            p.name
-                        ))
+                    .ok_or_else(|| LowerError::ParameterNotFinite {
+                        name: p.name.clone(),
+                        value: v,
                     })?;
                     exact.insert(p.name.clone(), r);
                     symbols.folded.push((p.name.clone(), v));
                 }
                 for name in values.keys() {
                     if model.parameter(name).is_none() {
-                        let known: Vec<_> =
-                            model.parameters.iter().map(|p| p.name.as_str()).collect();
-                        return Err(LowerError(format!(
-                            "unknown parameter `{name}`; the model has: {}",
-                            known.join(", ")
-                        )));
+                        return Err(LowerError::UnknownFoldedParameter {
+                            name: name.clone(),
+                            known: model.parameters.iter().map(|p| p.name.clone()).collect(),
+                        });
                     }
                 }
                 Some(exact)
@@ -204,15 +202,14 @@ impl CanonicalLowering {
     pub fn scalar(&mut self, e: &PExpr) -> Result<Expr, LowerError> {
         Ok(match e {
             PExpr::Num(s) => Expr::constant(
-                Rat::parse_decimal(s)
-                    .ok_or_else(|| LowerError(format!("`{s}` is not a decimal number")))?,
+                Rat::parse_decimal(s).ok_or_else(|| LowerError::NotDecimal(s.clone()))?,
             ),
             PExpr::Pi => self.atom(e),
             PExpr::Param(name) => match self.folded.as_ref().and_then(|f| f.get(name)) {
                 Some(value) => Expr::constant(value.clone()),
                 None => match self.by_text.get(name) {
                     Some(&id) => Expr::var(Var::Param(id)),
-                    None => return Err(LowerError(format!("unknown parameter `{name}`"))),
+                    None => return Err(LowerError::UnknownParameter(name.clone())),
                 },
             },
             PExpr::Neg(a) => -&self.scalar(a)?,
@@ -223,7 +220,7 @@ impl CanonicalLowering {
                 let den = self.scalar(b)?;
                 match den.as_constant() {
                     Some(c) if c.is_zero() => {
-                        return Err(LowerError(format!("division by zero in `{e}`")));
+                        return Err(LowerError::DivisionByZero(Box::new(e.clone())));
                     }
                     Some(c) => self.scalar(a)?.scale(&c.recip().expect("nonzero")),
                     None => {
@@ -250,9 +247,7 @@ impl CanonicalLowering {
                 let arg = self.scalar(x)?;
                 match (f, arg.as_constant()) {
                     (Func::Sqrt, Some(c)) if c.is_negative() => {
-                        return Err(LowerError(format!(
-                            "square root of a negative number in `{e}`"
-                        )));
+                        return Err(LowerError::NegativeSquareRoot(Box::new(e.clone())));
                     }
                     (Func::Sqrt, Some(c)) if c.is_zero() || c.is_one() => Expr::constant(c),
                     (Func::Sin | Func::Cos | Func::Tan, _) => {
@@ -264,9 +259,7 @@ impl CanonicalLowering {
                                 Func::Cos => co,
                                 _ => match co.as_constant() {
                                     Some(c) if c.is_zero() => {
-                                        return Err(LowerError(format!(
-                                            "tan of an odd multiple of pi/2 in `{e}`"
-                                        )));
+                                        return Err(LowerError::TangentPole(Box::new(e.clone())));
                                     }
                                     _ => s,
                                 },

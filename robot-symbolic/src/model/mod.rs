@@ -47,7 +47,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 pub use diag::{Diagnostic, ModelErrors, Severity};
-pub use pexpr::{Func, MAX_TREE_DEPTH, PExpr, PExprError, excerpt};
+pub use pexpr::{EvalError, Func, MAX_TREE_DEPTH, PExpr, PExprError, PExprErrorKind, excerpt};
 pub use urdf::MAX_MODEL_FILE_BYTES;
 
 /// Where the link frames sit relative to the joints.
@@ -281,20 +281,19 @@ impl Model {
     ///
     /// Only the name and finiteness are checked; the model is not re-validated (a negative
     /// mass, say, is then the caller's business).
-    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), SetParameterError> {
         if !value.is_finite() {
-            return Err(format!(
-                "parameter `{name}`: {value} is not a finite number"
-            ));
+            return Err(SetParameterError::NotFinite {
+                name: name.to_owned(),
+                value,
+            });
         }
-        let names = self.parameter_names();
+        let known: Vec<String> = self.parameters.iter().map(|p| p.name.clone()).collect();
         let Some(p) = self.parameters.iter_mut().find(|p| p.name == name) else {
-            let has = if names.is_empty() {
-                "the model has no parameters".to_owned()
-            } else {
-                format!("the model has: {names}")
-            };
-            return Err(format!("unknown parameter `{name}`; {has}"));
+            return Err(SetParameterError::Unknown {
+                name: name.to_owned(),
+                known,
+            });
         };
         p.value = value;
         p.value_text = format!("{}", if value == 0.0 { 0.0 } else { value });
@@ -341,12 +340,34 @@ impl Model {
             .map(|p| (p.name.clone(), p.value))
             .collect()
     }
+}
 
-    fn parameter_names(&self) -> String {
-        self.parameters
-            .iter()
-            .map(|p| p.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
+/// Why [`Model::set_parameter`] refused a value.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetParameterError {
+    /// The value is infinite or NaN.
+    #[error("parameter `{name}`: {value} is not a finite number")]
+    NotFinite {
+        /// The parameter.
+        name: String,
+        /// The value refused.
+        value: f64,
+    },
+    /// The model has no parameter of that name.
+    #[error("unknown parameter `{name}`; {}", known_parameters(.known))]
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The model's parameters, in file order.
+        known: Vec<String>,
+    },
+}
+
+/// `the model has: a, b` (or that it has none), for messages.
+fn known_parameters(known: &[String]) -> String {
+    if known.is_empty() {
+        "the model has no parameters".to_owned()
+    } else {
+        format!("the model has: {}", known.join(", "))
     }
 }

@@ -1,6 +1,6 @@
 //! The tokens of parameter expressions.
 
-use super::parse::PExprError;
+use super::parse::{PExprError, PExprErrorKind};
 use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -97,7 +97,7 @@ pub(super) fn lex(text: &str) -> Result<Vec<Token>, PExprError> {
             let ch = text[start..].chars().next().unwrap_or('?');
             return Err(PExprError {
                 offset: start,
-                message: format!("unexpected character `{ch}`"),
+                kind: PExprErrorKind::UnexpectedCharacter(ch),
             });
         }
     }
@@ -116,7 +116,7 @@ fn lex_number(bytes: &[u8], mut i: usize) -> Result<usize, PExprError> {
     if !digits(&mut i) {
         return Err(PExprError {
             offset: i,
-            message: "a number must start with a digit (write `0.5`, not `.5`)".to_owned(),
+            kind: PExprErrorKind::NoLeadingDigit,
         });
     }
     if i < bytes.len() && bytes[i] == b'.' {
@@ -124,7 +124,7 @@ fn lex_number(bytes: &[u8], mut i: usize) -> Result<usize, PExprError> {
         if !digits(&mut i) {
             return Err(PExprError {
                 offset: i,
-                message: "expected a digit after the decimal point".to_owned(),
+                kind: PExprErrorKind::NoDigitAfterPoint,
             });
         }
     }
@@ -136,14 +136,14 @@ fn lex_number(bytes: &[u8], mut i: usize) -> Result<usize, PExprError> {
         if !digits(&mut i) {
             return Err(PExprError {
                 offset: i,
-                message: "expected the digits of an exponent".to_owned(),
+                kind: PExprErrorKind::NoExponentDigits,
             });
         }
     }
     if i < bytes.len() && (bytes[i].is_ascii_alphabetic() || bytes[i] == b'_' || bytes[i] == b'.') {
         return Err(PExprError {
             offset: i,
-            message: "unexpected character right after a number (a `*` missing?)".to_owned(),
+            kind: PExprErrorKind::CharacterAfterNumber,
         });
     }
     Ok(i)

@@ -22,8 +22,9 @@ mod parse;
 #[cfg(test)]
 mod tests;
 
+pub use eval::EvalError;
 pub(crate) use lex::name_offsets;
-pub use parse::{MAX_TREE_DEPTH, PExprError};
+pub use parse::{MAX_TREE_DEPTH, PExprError, PExprErrorKind};
 
 use std::fmt;
 

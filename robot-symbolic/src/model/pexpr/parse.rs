@@ -6,12 +6,63 @@ use super::{Func, PExpr};
 
 /// A syntax error in a parameter expression.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("at offset {offset}: {message}")]
+#[error("at offset {offset}: {kind}")]
 pub struct PExprError {
     /// Byte offset into the expression text where the problem is.
     pub offset: usize,
     /// What is wrong.
-    pub message: String,
+    pub kind: PExprErrorKind,
+}
+
+/// What is wrong in a [`PExprError`]. A token is named as the messages show it: `` `*` ``,
+/// ``name `a` ``, ``number `2` ``.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PExprErrorKind {
+    /// A character that starts no token.
+    #[error("unexpected character `{0}`")]
+    UnexpectedCharacter(char),
+    /// A number starting with its decimal point.
+    #[error("a number must start with a digit (write `0.5`, not `.5`)")]
+    NoLeadingDigit,
+    /// A decimal point without digits after it.
+    #[error("expected a digit after the decimal point")]
+    NoDigitAfterPoint,
+    /// An exponent marker without digits after it.
+    #[error("expected the digits of an exponent")]
+    NoExponentDigits,
+    /// A letter, `_` or `.` right after a number.
+    #[error("unexpected character right after a number (a `*` missing?)")]
+    CharacterAfterNumber,
+    /// A token after a complete expression.
+    #[error("unexpected {0} after a complete expression")]
+    TrailingToken(String),
+    /// A tree deeper than [`MAX_TREE_DEPTH`].
+    #[error(
+        "expression too deeply nested (its operations nest more than {} levels)",
+        MAX_TREE_DEPTH
+    )]
+    TreeTooDeep,
+    /// Parentheses, calls, signs or exponents nested deeper than the parser goes.
+    #[error("expression nested more than {} levels deep", MAX_DEPTH)]
+    NestedTooDeep,
+    /// The text ends where an operand should come.
+    #[error("unexpected end of expression; expected a number, a name or `(`")]
+    UnexpectedEnd,
+    /// A function named without its call.
+    #[error("function `{0}` must be called: `{0}(...)`")]
+    FunctionNotCalled(String),
+    /// A call of a function that does not exist.
+    #[error("unknown function `{0}`; the functions are sin, cos, tan, sqrt")]
+    UnknownFunction(String),
+    /// A token where an operand should come.
+    #[error("unexpected {0}; expected a number, a name or `(`")]
+    ExpectedOperand(String),
+    /// A token where a `)` should come.
+    #[error("unexpected {0}; expected `)`")]
+    ExpectedCloseParen(String),
+    /// A `(` the text never closes.
+    #[error("unclosed `(`")]
+    UnclosedParen,
 }
 
 impl PExpr {
@@ -29,7 +80,7 @@ impl PExpr {
             None => Ok(expr),
             Some(tok) => Err(PExprError {
                 offset: tok.offset,
-                message: format!("unexpected {} after a complete expression", tok.kind),
+                kind: PExprErrorKind::TrailingToken(tok.kind.to_string()),
             }),
         }
     }
@@ -172,10 +223,7 @@ impl Parser<'_> {
         if depth > MAX_TREE_DEPTH {
             return Err(PExprError {
                 offset: start,
-                message: format!(
-                    "expression too deeply nested (its operations nest more than \
-                     {MAX_TREE_DEPTH} levels)"
-                ),
+                kind: PExprErrorKind::TreeTooDeep,
             });
         }
         Ok((expr, depth))
@@ -187,7 +235,7 @@ impl Parser<'_> {
         if self.depth >= MAX_DEPTH {
             return Err(PExprError {
                 offset: self.peek().map_or(self.end, |t| t.offset),
-                message: format!("expression nested more than {MAX_DEPTH} levels deep"),
+                kind: PExprErrorKind::NestedTooDeep,
             });
         }
         self.depth += 1;
@@ -216,8 +264,7 @@ impl Parser<'_> {
         let Some(tok) = self.peek().cloned() else {
             return Err(PExprError {
                 offset: self.end,
-                message: "unexpected end of expression; expected a number, a name or `(`"
-                    .to_owned(),
+                kind: PExprErrorKind::UnexpectedEnd,
             });
         };
         self.pos += 1;
@@ -238,13 +285,11 @@ impl Parser<'_> {
                     }
                     (Some(_), false) => Err(PExprError {
                         offset: tok.offset,
-                        message: format!("function `{name}` must be called: `{name}(...)`"),
+                        kind: PExprErrorKind::FunctionNotCalled(name),
                     }),
                     (None, true) => Err(PExprError {
                         offset: tok.offset,
-                        message: format!(
-                            "unknown function `{name}`; the functions are sin, cos, tan, sqrt"
-                        ),
+                        kind: PExprErrorKind::UnknownFunction(name),
                     }),
                     (None, false) if name == "pi" => Ok((PExpr::Pi, 1)),
                     (None, false) => Ok((PExpr::Param(name), 1)),
@@ -252,7 +297,7 @@ impl Parser<'_> {
             }
             other => Err(PExprError {
                 offset: tok.offset,
-                message: format!("unexpected {other}; expected a number, a name or `(`"),
+                kind: PExprErrorKind::ExpectedOperand(other.to_string()),
             }),
         }
     }
@@ -264,11 +309,11 @@ impl Parser<'_> {
         match self.peek() {
             Some(tok) => Err(PExprError {
                 offset: tok.offset,
-                message: format!("unexpected {}; expected `)`", tok.kind),
+                kind: PExprErrorKind::ExpectedCloseParen(tok.kind.to_string()),
             }),
             None => Err(PExprError {
                 offset: open,
-                message: "unclosed `(`".to_owned(),
+                kind: PExprErrorKind::UnclosedParen,
             }),
         }
     }

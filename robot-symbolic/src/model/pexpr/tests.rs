@@ -115,7 +115,10 @@ fn errors_point_at_the_problem() {
             Ok(e) => panic!("`{text}` parsed as {e:?}"),
             Err(err) => {
                 assert_eq!(err.offset, offset, "offset for `{text}`: {err}");
-                assert!(err.message.contains(phrase), "message for `{text}`: {err}");
+                assert!(
+                    err.kind.to_string().contains(phrase),
+                    "message for `{text}`: {err}"
+                );
             }
         }
     }
@@ -132,16 +135,16 @@ fn eval_and_its_errors() {
     assert_eq!(e("a^3 - 1"), Ok(7.0));
     assert_eq!(e("-a^2"), Ok(-4.0));
     assert!((e("sin(pi/2)").unwrap_or(0.0) - 1.0).abs() < 1e-15);
-    assert!(e("1/z").is_err_and(|m| m.contains("division by zero")));
-    assert!(e("sqrt(-a)").is_err_and(|m| m.contains("square root")));
-    assert!(e("b").is_err_and(|m| m.contains("unknown parameter `b`")));
-    assert!(e("z^-1").is_err_and(|m| m.contains("division by zero")));
+    assert!(e("1/z").is_err_and(|m| m.to_string().contains("division by zero")));
+    assert!(e("sqrt(-a)").is_err_and(|m| m.to_string().contains("square root")));
+    assert!(e("b").is_err_and(|m| m.to_string().contains("unknown parameter `b`")));
+    assert!(e("z^-1").is_err_and(|m| m.to_string().contains("division by zero")));
 }
 
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
     let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
-    assert!(PExpr::parse(&deep).is_err_and(|e| e.message.contains("nested")));
+    assert!(PExpr::parse(&deep).is_err_and(|e| e.kind.to_string().contains("nested")));
     let fine = format!("{}1{}", "(".repeat(50), ")".repeat(50));
     assert_eq!(PExpr::parse(&fine), Ok(PExpr::Num("1".to_owned())));
 }

@@ -242,7 +242,7 @@ impl Walker<'_, '_> {
                 let content = string_content(self.source, v.span(), s);
                 match PExpr::parse(s) {
                     Ok(e) => (e, Some(s.to_string()), content),
-                    Err(PExprError { offset, message }) => {
+                    Err(PExprError { offset, kind }) => {
                         let site = Site {
                             span: v.span(),
                             content,
@@ -250,7 +250,7 @@ impl Walker<'_, '_> {
                         self.diags.error(
                             site.at(offset),
                             format!(
-                                "syntax error in {what}: {message} (in `{}`)",
+                                "syntax error in {what}: {kind} (in `{}`)",
                                 super::pexpr::excerpt(s)
                             ),
                         );
