@@ -60,11 +60,12 @@
 //!
 //! | feature | adds | pulls in |
 //! |---|---|---|
-//! | `cli` | the `robot-sim` binary (implies `symbolic`, `plots` and `text-torques`) | clap, indicatif, libc, serde, serde_json, toml |
+//! | `cli` | the `robot-sim` binary (implies `symbolic`, `plots`, `text-torques` and `summary`) | clap, indicatif, libc, serde, serde_json, toml |
 //! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time) | robot-symbolic (without its macro expansion) |
-//! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots` | plotters, png, gif |
+//! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots`, a run's GIF and page (`outputs`) | plotters, png, gif |
 //! | `sweeps` | `sweep`: parameter sweeps on a thread pool | rayon |
 //! | `text-torques` | `ExprTorque`: torques from text expressions (`simulate --tau`) | evalexpr |
+//! | `summary` | `outputs::summary`: the format of summary.json, as serde types | serde, serde_json |
 //!
 //! The macro itself always runs the symbolic core, at compile time, in the proc-macro.
 

@@ -1,9 +1,10 @@
 //! Runtime of robot-sim: the [`Dynamics`] trait that every generated arm implements,
 //! forward dynamics, integrators, torque inputs, trajectories and their outputs.
 //!
-//! Cargo features, all on by default: `plots` (`plot`, `animate`, `html`, `control::plots`:
-//! plotters, png, gif), `sweeps` (`sweep`: rayon), `text-torques` (`ExprTorque`: evalexpr).
-//! Without them the crate needs nalgebra and thiserror only.
+//! Cargo features, all on by default: `plots` (`plot`, `animate`, `html`, `control::plots`
+//! and the GIF and page of `outputs`: plotters, png, gif), `sweeps` (`sweep`: rayon),
+//! `text-torques` (`ExprTorque`: evalexpr), `summary` (`outputs::summary`, the format of
+//! summary.json: serde, serde_json). Without them the crate needs nalgebra and thiserror only.
 
 pub mod atomic;
 pub mod control;
@@ -12,6 +13,7 @@ pub mod forward;
 pub mod input;
 pub mod integrate;
 pub mod kinematics;
+pub mod outputs;
 mod scheme;
 #[cfg(feature = "sweeps")]
 pub mod sweep;

@@ -2,46 +2,8 @@
 //! run: reported in summary.json and on screen, never enforced (no silent clamping).
 
 use robot_runtime::Trajectory;
+use robot_runtime::outputs::summary::{LimitKind, Limits, Violation};
 use robot_symbolic::model::Model;
-use serde_json::{Value, json};
-
-/// Which limit a run left.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LimitKind {
-    /// Position below `lower` or above `upper`.
-    Position,
-    /// Speed above `velocity`.
-    Velocity,
-    /// Applied torque or force above `effort`.
-    Effort,
-}
-
-impl LimitKind {
-    fn name(self) -> &'static str {
-        match self {
-            LimitKind::Position => "position",
-            LimitKind::Velocity => "velocity",
-            LimitKind::Effort => "effort",
-        }
-    }
-}
-
-/// One joint leaving one of its limits during a run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Violation {
-    /// The joint's name.
-    pub joint: String,
-    /// Which limit.
-    pub kind: LimitKind,
-    /// The limit: `[lower, upper]` for positions, `[-limit, limit]` for speed and effort.
-    pub range: [f64; 2],
-    /// The first time it was left.
-    pub first_t: f64,
-    /// The value farthest outside over the run.
-    pub worst: f64,
-    /// How many samples were outside.
-    pub samples: usize,
-}
 
 /// The limits every sample of `traj` (the first `dof` joints) is checked against, and what
 /// was left.
@@ -105,25 +67,18 @@ pub fn check<const N: usize>(model: &Model, traj: &Trajectory<N>, dof: usize) ->
 }
 
 /// The `limits` entry of summary.json.
-pub fn to_json(model: &Model, dof: usize, violations: &[Violation]) -> Value {
+pub fn summary(model: &Model, dof: usize, violations: &[Violation]) -> Limits {
     let given = model
         .joints
         .iter()
         .take(dof)
         .filter(|j| !j.limits.is_empty())
         .count();
-    json!({
-        "joints_with_limits": given,
-        "within": violations.is_empty(),
-        "violations": violations.iter().map(|v| json!({
-            "joint": v.joint,
-            "kind": v.kind.name(),
-            "range": v.range,
-            "first_t": v.first_t,
-            "worst": v.worst,
-            "samples": v.samples,
-        })).collect::<Vec<_>>(),
-    })
+    Limits {
+        joints_with_limits: given,
+        within: violations.is_empty(),
+        violations: violations.to_vec(),
+    }
 }
 
 /// One screen line per violation ("limits: ..." lines), empty when none.

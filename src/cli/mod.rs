@@ -21,6 +21,15 @@ pub mod simulate;
 pub mod staging;
 pub mod track;
 
+// What `simulate` and `track` share: settings over the scenario, the arm, the dispatch
+// over joint counts, progress, the outputs that need the model file, screen formats.
+pub mod dispatch;
+pub mod outputs;
+pub mod progress;
+pub mod screen;
+pub mod settings;
+pub mod target;
+
 use args::CliError;
 use clap::{Parser, Subcommand};
 use robot_symbolic::model::Model;

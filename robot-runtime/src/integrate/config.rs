@@ -152,6 +152,32 @@ impl<const N: usize> SimConfig<N> {
         }
     }
 
+    /// These settings for an arm of `M` joints, starting at `q0`, `qd0`: a configuration made
+    /// before the joint count is known (a `SimConfig<0>`, say) for the arm at hand.
+    pub fn with_initial_state<const M: usize>(
+        &self,
+        q0: SVector<f64, M>,
+        qd0: SVector<f64, M>,
+    ) -> SimConfig<M> {
+        SimConfig {
+            integrator: self.integrator,
+            dt: self.dt,
+            duration: self.duration,
+            q0,
+            qd0,
+            friction: self.friction,
+            rtol: self.rtol,
+            atol: self.atol,
+            max_steps: self.max_steps,
+            initial_step: self.initial_step,
+            max_step: self.max_step,
+            safety: self.safety,
+            min_factor: self.min_factor,
+            max_factor: self.max_factor,
+            limits: self.limits,
+        }
+    }
+
     /// Checks every field; `simulate` calls this before running.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let finite = |field: &'static str, value: f64| {
@@ -250,5 +276,26 @@ impl<const N: usize> SimConfig<N> {
             ratio.floor()
         };
         n.min(MAX_SAMPLES as f64) as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn with_initial_state_keeps_every_other_setting() {
+        let zero = SVector::<f64, 0>::zeros();
+        let mut c = SimConfig::new(IntegratorKind::Rk45, 0.1, 2.0, zero, zero);
+        c.friction = FrictionModel::StickSlip;
+        c.rtol = 1e-3;
+        c.max_steps = 7;
+        c.initial_step = Some(1e-4);
+        c.safety = 0.5;
+        c.limits.max_abs_q = 3.0;
+        let (q0, qd0) = (SVector::from([1.0, 2.0]), SVector::from([0.5, 0.0]));
+        let d = c.with_initial_state(q0, qd0);
+        assert_eq!((d.q0, d.qd0), (q0, qd0));
+        assert_eq!(d.with_initial_state(zero, zero), c);
     }
 }

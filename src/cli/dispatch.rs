@@ -1,0 +1,145 @@
+//! Runs a command on the arm its model calls for: a compiled-in model's generated code, or
+//! the equations derived at run time into tapes, typed by the joint count (exact sizes up
+//! to 8 joints; larger arms padded into 16 or 32, so that the pipeline is built once per
+//! size class, not once per joint count). Shared by `simulate` and `track`.
+
+use super::args::CliError;
+use super::progress::deriving_spinner;
+use super::target::Target;
+use robot_sim::Dynamics;
+use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
+use robot_sim::runtime_model::{MAX_DOF, RuntimeModel, RuntimeModelError};
+use robot_symbolic::model::Model;
+use std::time::Instant;
+
+/// How a run's equations of motion are evaluated, as printed and in summary.json's
+/// `dynamics`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Equations {
+    /// The generated code of a built-in model.
+    CompiledIn,
+    /// Derived from the model file when the command runs, evaluated as tapes.
+    DerivedAtRunTime,
+}
+
+impl Equations {
+    /// "compiled in" or "derived at run time".
+    pub fn label(self) -> &'static str {
+        match self {
+            Equations::CompiledIn => "compiled in",
+            Equations::DerivedAtRunTime => "derived at run time",
+        }
+    }
+}
+
+/// An arm a command runs on.
+pub trait Arm<const N: usize>: Dynamics<N> + Clone {
+    /// Changes a parameter's value (no re-derivation).
+    fn set_value(&mut self, name: &str, value: f64) -> Result<(), String>;
+}
+
+macro_rules! compiled_arm {
+    ($arm:ty, $params:ty, $n:literal) => {
+        impl Arm<$n> for $arm {
+            fn set_value(&mut self, name: &str, value: f64) -> Result<(), String> {
+                let mut values = self.params.to_array();
+                let i = <$params>::NAMES
+                    .iter()
+                    .position(|n| *n == name)
+                    .ok_or_else(|| format!("unknown parameter `{name}`"))?;
+                values[i] = value;
+                self.params = <$params>::from_array(values);
+                Ok(())
+            }
+        }
+    };
+}
+compiled_arm!(Planar2R, Planar2RParams, 2);
+compiled_arm!(Planar3R, Planar3RParams, 3);
+
+impl<const N: usize> Arm<N> for RuntimeModel<N> {
+    fn set_value(&mut self, name: &str, value: f64) -> Result<(), String> {
+        self.set_parameter(name, value).map_err(|e| e.to_string())
+    }
+}
+
+/// A command's run, in the steps [`dispatch`] takes them.
+pub trait Job {
+    /// The settings typed by the joint count.
+    type Prepared<const N: usize>;
+
+    /// Checks and types the settings for `N` joints, before anything is printed or derived.
+    fn prepare<const N: usize>(&self) -> Result<Self::Prepared<N>, CliError>;
+
+    /// The first lines of output, before any (possibly long) derivation.
+    fn announce(&self, equations: Equations);
+
+    /// Runs on `arm` and writes the outputs.
+    fn execute<const N: usize, A: Arm<N>>(
+        &self,
+        arm: &A,
+        prep: Self::Prepared<N>,
+        equations: Equations,
+    ) -> Result<(), CliError>;
+}
+
+/// Runs `job` on the arm of `target`.
+pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
+    let n = target.model.joints.len();
+    let derived = |e: RuntimeModelError| CliError::input(format!("{}: {e}", target.model_file));
+    macro_rules! runtime {
+        ($($k:literal)*) => {
+            match n {
+                $(_ if n <= $k => {
+                    let prep = job.prepare::<$k>()?;
+                    job.announce(Equations::DerivedAtRunTime);
+                    let t0 = Instant::now();
+                    let spinner = deriving_spinner();
+                    let arm = RuntimeModel::<$k>::padded(&target.model);
+                    if let Some(s) = spinner {
+                        s.finish_and_clear();
+                    }
+                    let arm = arm.map_err(derived)?;
+                    say!(
+                        "equations derived and compiled to tapes in {:.0} ms",
+                        t0.elapsed().as_secs_f64() * 1e3
+                    );
+                    job.execute(&arm, prep, Equations::DerivedAtRunTime)
+                })*
+                _ => Err(CliError::input(format!(
+                    "{}: {n} joints: at most {MAX_DOF} supported",
+                    target.model_file
+                ))),
+            }
+        };
+    }
+    match target.compiled.map(|b| b.name) {
+        Some(Planar2R::NAME) => {
+            let prep = job.prepare::<2>()?;
+            let params =
+                Planar2RParams::from_array(param_array(Planar2RParams::NAMES, &target.model)?);
+            job.announce(Equations::CompiledIn);
+            job.execute(&Planar2R::new(params), prep, Equations::CompiledIn)
+        }
+        Some(Planar3R::NAME) => {
+            let prep = job.prepare::<3>()?;
+            let params =
+                Planar3RParams::from_array(param_array(Planar3RParams::NAMES, &target.model)?);
+            job.announce(Equations::CompiledIn);
+            job.execute(&Planar3R::new(params), prep, Equations::CompiledIn)
+        }
+        _ => runtime!(1 2 3 4 5 6 7 8 16 32),
+    }
+}
+
+/// Parameter values in a generated params struct's field order.
+fn param_array<const P: usize>(names: [&str; P], model: &Model) -> Result<[f64; P], CliError> {
+    let mut out = [0.0; P];
+    for (o, name) in out.iter_mut().zip(names) {
+        *o = model
+            .parameter(name)
+            .ok_or_else(|| CliError::input(format!("built-in model lacks parameter `{name}`")))?
+            .value;
+    }
+    Ok(out)
+}
