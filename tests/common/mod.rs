@@ -18,48 +18,44 @@ pub fn robot_sim(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// A fresh directory path under the system's temp dir, unique to the test binary, the
-/// process and `name`; removed on drop.
-pub struct TempDir(std::path::PathBuf);
+/// A fresh directory path, `name` in a folder of its own under the system's temp dir
+/// (a `tempfile::TempDir`, unique to the test); removed with that folder on drop.
+pub struct TempDir {
+    _root: tempfile::TempDir,
+    path: std::path::PathBuf,
+}
 
 impl TempDir {
-    /// The path, not created (and emptied of an earlier run's leftovers).
+    /// The path, not created (so that a command's `--out` starts out missing).
     pub fn new(name: &str) -> TempDir {
-        let p = std::env::temp_dir().join(format!(
-            "robot-sim-{}-{}-{name}",
-            env!("CARGO_CRATE_NAME"),
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&p);
-        TempDir(p)
+        let root = tempfile::Builder::new()
+            .prefix(&format!("robot-sim-{}-", env!("CARGO_CRATE_NAME")))
+            .tempdir()
+            .expect("temp dir");
+        let path = root.path().join(name);
+        TempDir { _root: root, path }
     }
 
     /// [`TempDir::new`], created.
     pub fn created(name: &str) -> TempDir {
         let d = TempDir::new(name);
-        std::fs::create_dir_all(&d.0).expect("temp dir");
+        std::fs::create_dir_all(&d.path).expect("temp dir");
         d
     }
 
     /// The directory.
     pub fn path(&self) -> &std::path::Path {
-        &self.0
+        &self.path
     }
 
     /// A file in it.
     pub fn join(&self, f: &str) -> std::path::PathBuf {
-        self.0.join(f)
+        self.path.join(f)
     }
 
     /// The path as text, for arguments.
     pub fn s(&self) -> &str {
-        self.0.to_str().expect("UTF-8 temp path")
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+        self.path.to_str().expect("UTF-8 temp path")
     }
 }
 
