@@ -264,11 +264,11 @@ impl<const N: usize> RuntimeModel<N> {
 
     /// Compiles programs built from `model` with [`ParamMode::Symbolic`].
     pub fn from_programs(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
-        if ps.mass_matrix.dof != N {
+        if ps.mass_matrix.dof() != N {
             return Err(RuntimeModelError::WrongDof {
                 model: model.name.clone(),
                 expected: N,
-                got: ps.mass_matrix.dof,
+                got: ps.mass_matrix.dof(),
             });
         }
         Self::compile(model, ps)
@@ -308,7 +308,7 @@ impl<const N: usize> RuntimeModel<N> {
             param_names: names,
             param_values: values,
             kernels,
-            dof: ps.mass_matrix.dof,
+            dof: ps.mass_matrix.dof(),
             coefficients: (SVector::zeros(), SVector::zeros()),
         };
         arm.refresh();

@@ -12,8 +12,16 @@ use std::cmp::Ordering;
 use std::fmt;
 
 /// An exact rational number in lowest terms with a positive denominator.
+///
+/// The representation is private: every constructor and operation reduces, so that equal
+/// values are equal structurally (`==`, `Hash`) and an expression's terms merge.
 #[derive(Clone, PartialEq, Eq, Hash)]
-pub enum Rat {
+pub struct Rat(Repr);
+
+/// The two sizes of a [`Rat`], both in lowest terms; a value is `Big` only when it does
+/// not fit `Small`.
+#[derive(Clone, PartialEq, Eq, Hash)]
+enum Repr {
     /// numerator, denominator (> 0), coprime.
     Small(i128, i128),
     /// numerator, denominator (> 0), coprime; only for values that do not fit `Small`.
@@ -22,13 +30,13 @@ pub enum Rat {
 
 impl Rat {
     /// Zero.
-    pub const ZERO: Rat = Rat::Small(0, 1);
+    pub const ZERO: Rat = Rat(Repr::Small(0, 1));
     /// One.
-    pub const ONE: Rat = Rat::Small(1, 1);
+    pub const ONE: Rat = Rat(Repr::Small(1, 1));
 
     /// The integer `n`.
     pub fn int(n: i64) -> Rat {
-        Rat::Small(n as i128, 1)
+        Rat(Repr::Small(n as i128, 1))
     }
 
     /// `n / d`; `None` when `d == 0`.
@@ -44,11 +52,11 @@ impl Rat {
         let (n, d) = if g > 1 { (n / g, d / g) } else { (n, d) };
         if d < 0 {
             match (n.checked_neg(), d.checked_neg()) {
-                (Some(n), Some(d)) => Rat::Small(n, d),
+                (Some(n), Some(d)) => Rat(Repr::Small(n, d)),
                 _ => Rat::from_big(BigInt::from(n), BigInt::from(d)),
             }
         } else {
-            Rat::Small(n, d)
+            Rat(Repr::Small(n, d))
         }
     }
 
@@ -60,15 +68,15 @@ impl Rat {
             d = -d;
         }
         match (n.to_i128(), d.to_i128()) {
-            (Some(n), Some(d)) => Rat::Small(n, d),
-            _ => Rat::Big(Box::new((n, d))),
+            (Some(n), Some(d)) => Rat(Repr::Small(n, d)),
+            _ => Rat(Repr::Big(Box::new((n, d)))),
         }
     }
 
     fn big_parts(&self) -> (BigInt, BigInt) {
-        match self {
-            Rat::Small(n, d) => (BigInt::from(*n), BigInt::from(*d)),
-            Rat::Big(b) => (b.0.clone(), b.1.clone()),
+        match &self.0 {
+            Repr::Small(n, d) => (BigInt::from(*n), BigInt::from(*d)),
+            Repr::Big(b) => (b.0.clone(), b.1.clone()),
         }
     }
 
@@ -106,45 +114,49 @@ impl Rat {
 
     /// Whether this is zero.
     pub fn is_zero(&self) -> bool {
-        matches!(self, Rat::Small(0, _))
+        matches!(self.0, Repr::Small(0, _))
     }
 
     /// Whether this is one.
     pub fn is_one(&self) -> bool {
-        matches!(self, Rat::Small(1, 1))
+        matches!(self.0, Repr::Small(1, 1))
     }
 
     /// Whether this is negative.
     pub fn is_negative(&self) -> bool {
-        match self {
-            Rat::Small(n, _) => *n < 0,
-            Rat::Big(b) => b.0.is_negative(),
+        match &self.0 {
+            Repr::Small(n, _) => *n < 0,
+            Repr::Big(b) => b.0.is_negative(),
         }
     }
 
     /// Whether this is an integer.
     pub fn is_integer(&self) -> bool {
-        match self {
-            Rat::Small(_, d) => *d == 1,
-            Rat::Big(b) => b.1.is_one(),
+        match &self.0 {
+            Repr::Small(_, d) => *d == 1,
+            Repr::Big(b) => b.1.is_one(),
         }
     }
 
     /// The value as an `i64` if it is an integer that fits.
     pub fn to_i64(&self) -> Option<i64> {
-        match self {
-            Rat::Small(n, 1) => i64::try_from(*n).ok(),
+        match &self.0 {
+            Repr::Small(n, 1) => i64::try_from(*n).ok(),
             _ => None,
         }
     }
 
     /// Nearest `f64` (correctly rounded for small values, close for big ones).
     pub fn to_f64(&self) -> f64 {
-        match self {
-            Rat::Small(n, 1) => *n as f64,
-            Rat::Small(n, d) if n.unsigned_abs() < 1 << 53 && *d < 1 << 53 => *n as f64 / *d as f64,
-            Rat::Small(n, d) => Rat::Big(Box::new((BigInt::from(*n), BigInt::from(*d)))).to_f64(),
-            Rat::Big(b) => {
+        match &self.0 {
+            Repr::Small(n, 1) => *n as f64,
+            Repr::Small(n, d) if n.unsigned_abs() < 1 << 53 && *d < 1 << 53 => {
+                *n as f64 / *d as f64
+            }
+            Repr::Small(n, d) => {
+                Rat(Repr::Big(Box::new((BigInt::from(*n), BigInt::from(*d))))).to_f64()
+            }
+            Repr::Big(b) => {
                 // Shift both into f64's range; only bits far below the 53 significant ones
                 // go. A denominator shifted to zero is an overflow (inf), as it should be.
                 let cut = b.0.bits().max(b.1.bits()).saturating_sub(1000);
@@ -168,9 +180,9 @@ impl Rat {
         if self.is_zero() {
             return None;
         }
-        Some(match self {
-            Rat::Small(n, d) => Rat::from_i128(*d, *n),
-            Rat::Big(b) => Rat::from_big(b.1.clone(), b.0.clone()),
+        Some(match &self.0 {
+            Repr::Small(n, d) => Rat::from_i128(*d, *n),
+            Repr::Big(b) => Rat::from_big(b.1.clone(), b.0.clone()),
         })
     }
 
@@ -186,9 +198,9 @@ impl Rat {
 
     /// Numerator and denominator as text (for printing big values).
     pub fn parts_string(&self) -> (String, String) {
-        match self {
-            Rat::Small(n, d) => (n.to_string(), d.to_string()),
-            Rat::Big(b) => (b.0.to_string(), b.1.to_string()),
+        match &self.0 {
+            Repr::Small(n, d) => (n.to_string(), d.to_string()),
+            Repr::Big(b) => (b.0.to_string(), b.1.to_string()),
         }
     }
 }
@@ -202,11 +214,11 @@ impl Default for Rat {
 impl std::ops::Add for &Rat {
     type Output = Rat;
     fn add(self, o: &Rat) -> Rat {
-        if let (Rat::Small(a, b), Rat::Small(c, d)) = (self, o) {
+        if let (Repr::Small(a, b), Repr::Small(c, d)) = (&self.0, &o.0) {
             if b == d {
                 if let Some(n) = a.checked_add(*c) {
                     return if *b == 1 {
-                        Rat::Small(n, 1)
+                        Rat(Repr::Small(n, 1))
                     } else {
                         Rat::from_i128(n, *b)
                     };
@@ -234,10 +246,10 @@ impl std::ops::Sub for &Rat {
 impl std::ops::Mul for &Rat {
     type Output = Rat;
     fn mul(self, o: &Rat) -> Rat {
-        if let (Rat::Small(a, b), Rat::Small(c, d)) = (self, o) {
+        if let (Repr::Small(a, b), Repr::Small(c, d)) = (&self.0, &o.0) {
             if *b == 1 && *d == 1 {
                 if let Some(p) = a.checked_mul(*c) {
-                    return Rat::Small(p, 1);
+                    return Rat(Repr::Small(p, 1));
                 }
             }
             match (*a, *b, *c, *d) {
@@ -251,7 +263,7 @@ impl std::ops::Mul for &Rat {
             let (g1, g2) = (a.gcd(d).max(1), c.gcd(b).max(1));
             let (a, d, c, b) = (a / g1, d / g1, c / g2, b / g2);
             if let (Some(n), Some(m)) = (a.checked_mul(c), b.checked_mul(d)) {
-                return Rat::Small(n, m);
+                return Rat(Repr::Small(n, m));
             }
         }
         let ((a, b), (c, d)) = (self.big_parts(), o.big_parts());
@@ -262,12 +274,12 @@ impl std::ops::Mul for &Rat {
 impl std::ops::Neg for &Rat {
     type Output = Rat;
     fn neg(self) -> Rat {
-        match self {
-            Rat::Small(n, d) => match n.checked_neg() {
-                Some(m) => Rat::Small(m, *d),
+        match &self.0 {
+            Repr::Small(n, d) => match n.checked_neg() {
+                Some(m) => Rat(Repr::Small(m, *d)),
                 None => Rat::from_big(-BigInt::from(*n), BigInt::from(*d)),
             },
-            Rat::Big(b) => Rat::from_big(-b.0.clone(), b.1.clone()),
+            Repr::Big(b) => Rat::from_big(-b.0.clone(), b.1.clone()),
         }
     }
 }
@@ -353,7 +365,7 @@ mod tests {
         for _ in 0..12 {
             p = &p * &x;
         }
-        assert!(matches!(p, Rat::Big(_)));
+        assert!(matches!(p.0, Repr::Big(_)));
         let mut back = p.clone();
         for _ in 0..12 {
             back = &back * &x.recip().unwrap();

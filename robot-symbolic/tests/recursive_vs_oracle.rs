@@ -198,7 +198,7 @@ fn every_size_from_7_to_20_both_conventions() {
         let ps = choose(&model, &ParamMode::Symbolic, Strategy::Auto)
             .unwrap()
             .programs;
-        ps.forward_dynamics.outputs[2 * n].name.clone()
+        ps.forward_dynamics.outputs()[2 * n].name.clone()
     };
     assert_eq!(kind(7), "mdiag1");
     assert_eq!(kind(20), "dscale1");

@@ -170,7 +170,7 @@ fn body(p: &Program) -> Fn {
 }
 
 fn body_with(p: &Program, u_name: &str) -> Fn {
-    let names: Vec<Ident> = p.params.iter().map(|n| rust_ident(n)).collect();
+    let names: Vec<Ident> = p.params().iter().map(|n| rust_ident(n)).collect();
     let Body {
         stmts,
         outputs,
@@ -185,7 +185,10 @@ fn body_with(p: &Program, u_name: &str) -> Fn {
         },
         u_name,
     );
-    let uses_params = p.nodes.iter().any(|n| matches!(n.op, super::Op::Param(_)));
+    let uses_params = p
+        .nodes()
+        .iter()
+        .any(|n| matches!(n.op, super::Op::Param(_)));
     let bind = uses_params.then(|| quote!(let p = &self.params;));
     Fn {
         stmts: quote!(#bind #stmts),

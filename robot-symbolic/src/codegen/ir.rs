@@ -3,8 +3,22 @@
 
 use std::collections::HashMap;
 
-/// Index of a node in a [`Program`]; a node only refers to nodes before it.
-pub type Id = u32;
+/// A node of a [`Program`] (or of the [`Builder`] making it): only the builder hands them
+/// out, and a node only refers to nodes before it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Id(u32);
+
+impl Id {
+    /// The node's position in [`Program::nodes`] (or in the builder).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The node at position `i`.
+    pub(crate) fn from_index(i: usize) -> Id {
+        Id(u32::try_from(i).expect("fewer than 2^32 nodes"))
+    }
+}
 
 /// One SSA operation over f64.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,30 +147,54 @@ pub struct Output {
 /// A straight-line program: nodes in evaluation order and the outputs read from them.
 ///
 /// Inputs are [`Op::Param`], [`Op::Q`], [`Op::Qd`] and [`Op::U`] nodes; parameter `i` is the model
-/// parameter named `params[i]` (empty when the parameters were folded in).
+/// parameter named `params()[i]` (none when the parameters were folded in).
+///
+/// Only [`Builder::finish`] makes one, so that its invariants hold: every node comes after
+/// its operands, the parameter-only nodes form a prefix, every output is a node.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {
-    /// Names of the model parameters, in input order.
-    pub params: Vec<String>,
-    /// Number of joints.
-    pub dof: usize,
-    /// The nodes, each after its operands; parameter-only nodes form a prefix.
-    pub nodes: Vec<Node>,
-    /// The outputs, in order.
-    pub outputs: Vec<Output>,
+    params: Vec<String>,
+    dof: usize,
+    nodes: Vec<Node>,
+    outputs: Vec<Output>,
 }
 
 impl Program {
+    /// Names of the model parameters, in input order.
+    pub fn params(&self) -> &[String] {
+        &self.params
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// The nodes, each after its operands; parameter-only nodes form a prefix.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// Node `id`.
+    pub fn node(&self, id: Id) -> &Node {
+        &self.nodes[id.index()]
+    }
+
+    /// The outputs, in order.
+    pub fn outputs(&self) -> &[Output] {
+        &self.outputs
+    }
+
     /// How often each node is used as an operand or an output.
     pub fn use_counts(&self) -> Vec<u32> {
         let mut uses = vec![0u32; self.nodes.len()];
         for n in &self.nodes {
             for a in n.op.args() {
-                uses[a as usize] += 1;
+                uses[a.index()] += 1;
             }
         }
         for o in &self.outputs {
-            uses[o.node as usize] += 1;
+            uses[o.node.index()] += 1;
         }
         uses
     }
@@ -320,7 +358,7 @@ impl Builder {
 
     /// The op of a node.
     pub fn op(&self, id: Id) -> Op {
-        self.nodes[id as usize].op
+        self.nodes[id.index()].op
     }
 
     /// The literal value of a node, if it is one.
@@ -333,7 +371,7 @@ impl Builder {
 
     /// Sets the name hint of a node, unless it has one (the first, most specific name wins).
     pub fn name(&mut self, id: Id, name: impl Into<String>) {
-        let n = &mut self.nodes[id as usize];
+        let n = &mut self.nodes[id.index()];
         if n.name.is_none() && !n.op.is_leaf() {
             n.name = Some(name.into());
         }
@@ -341,7 +379,7 @@ impl Builder {
 
     /// The name hint of a node.
     pub fn name_of(&self, id: Id) -> Option<&str> {
-        self.nodes[id as usize].name.as_deref()
+        self.nodes[id.index()].name.as_deref()
     }
 
     /// Adds (or finds) a node, folding what can be folded.
@@ -375,7 +413,7 @@ impl Builder {
             Op::Qd(_) | Op::U(_) => Stage::State,
             _ => self.args_stage(&op),
         };
-        let id = self.nodes.len() as Id;
+        let id = Id::from_index(self.nodes.len());
         self.nodes.push(Node {
             op,
             name: None,
@@ -387,7 +425,7 @@ impl Builder {
 
     fn args_stage(&self, op: &Op) -> Stage {
         op.args()
-            .map(|a| self.nodes[a as usize].stage)
+            .map(|a| self.nodes[a.index()].stage)
             .max()
             .unwrap_or(Stage::Params)
     }
@@ -472,22 +510,22 @@ impl Builder {
         let n = self.nodes.len();
         let mut live = vec![false; n];
         for o in &outputs {
-            live[o.node as usize] = true;
+            live[o.node.index()] = true;
         }
         for i in (0..n).rev() {
             if live[i] {
                 for a in self.nodes[i].op.args() {
-                    live[a as usize] = true;
+                    live[a.index()] = true;
                 }
             }
         }
         let mut order: Vec<usize> = (0..n).filter(|&i| live[i]).collect();
         order.sort_by_key(|&i| self.nodes[i].stage);
-        let mut remap = vec![Id::MAX; n];
+        let mut remap = vec![Id(u32::MAX); n];
         for (new, &old) in order.iter().enumerate() {
-            remap[old] = new as Id;
+            remap[old] = Id::from_index(new);
         }
-        let r = |id: Id| remap[id as usize];
+        let r = |id: Id| remap[id.index()];
         let nodes = order
             .iter()
             .map(|&old| {

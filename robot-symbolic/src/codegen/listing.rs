@@ -1,7 +1,7 @@
 //! A program as numbered assignments a person can read and check, as SYMORO users read
 //! its customized Newton-Euler: `derive --format program`.
 
-use super::ir::{Op, Program};
+use super::ir::{Id, Op, Program};
 use std::collections::HashMap;
 use std::fmt::Write;
 
@@ -10,11 +10,11 @@ use std::fmt::Write;
 /// literals inline, and the outputs at the end (`m11 = t40`). The sine and cosine of one
 /// argument are one `sin_cos` line, as the generated code computes them.
 pub fn listing(p: &Program, title: &str) -> String {
-    let mut names: Vec<String> = Vec::with_capacity(p.nodes.len());
+    let mut names: Vec<String> = Vec::with_capacity(p.nodes().len());
     let mut k = 0;
-    for n in &p.nodes {
+    for n in p.nodes() {
         names.push(match n.op {
-            Op::Param(j) => p.params[j as usize].clone(),
+            Op::Param(j) => p.params()[j as usize].clone(),
             Op::Q(j) => format!("q{}", j + 1),
             Op::Qd(j) => format!("qd{}", j + 1),
             Op::U(j) => format!("u{}", j + 1),
@@ -25,8 +25,8 @@ pub fn listing(p: &Program, title: &str) -> String {
             }
         });
     }
-    let cos_of: HashMap<u32, usize> = p
-        .nodes
+    let cos_of: HashMap<Id, usize> = p
+        .nodes()
         .iter()
         .enumerate()
         .filter_map(|(i, n)| match n.op {
@@ -35,9 +35,9 @@ pub fn listing(p: &Program, title: &str) -> String {
         })
         .collect();
     // Each sin/cos pair is printed at the earlier of its two nodes, as one sin_cos.
-    let mut pair_at: HashMap<usize, (usize, usize, u32)> = HashMap::new();
+    let mut pair_at: HashMap<usize, (usize, usize, Id)> = HashMap::new();
     let mut paired = std::collections::HashSet::new();
-    for (i, n) in p.nodes.iter().enumerate() {
+    for (i, n) in p.nodes().iter().enumerate() {
         if let Op::Sin(arg) = n.op {
             if let Some(&ci) = cos_of.get(&arg) {
                 pair_at.insert(i.min(ci), (i, ci, arg));
@@ -48,8 +48,8 @@ pub fn listing(p: &Program, title: &str) -> String {
     let c = p.op_counts();
     let mut out = String::new();
     let _ = writeln!(out, "{title}: {} operations ({c})", c.total());
-    let a = |id: u32| names[id as usize].as_str();
-    for (i, n) in p.nodes.iter().enumerate() {
+    let a = |id: Id| names[id.index()].as_str();
+    for (i, n) in p.nodes().iter().enumerate() {
         if n.op.is_leaf() || paired.contains(&i) {
             continue;
         }
@@ -80,7 +80,7 @@ pub fn listing(p: &Program, title: &str) -> String {
         };
         let _ = writeln!(out, "  {} = {rhs}", names[i]);
     }
-    for o in &p.outputs {
+    for o in p.outputs() {
         let _ = writeln!(out, "  {} = {}", o.name, a(o.node));
     }
     out

@@ -4,7 +4,7 @@
 //! output; everything else is written inline with the parentheses the program's evaluation
 //! order needs, so the generated code computes bit for bit what the [`super::Tape`] does.
 
-use super::ir::{Op, Program};
+use super::ir::{Id, Op, Program};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::{HashMap, HashSet};
@@ -107,15 +107,15 @@ struct Emitter<'p> {
 
 impl Emitter<'_> {
     /// Expression of a node and its precedence.
-    fn expr(&self, id: u32) -> (TokenStream, u8) {
-        if let Some(n) = &self.names[id as usize] {
+    fn expr(&self, id: Id) -> (TokenStream, u8) {
+        if let Some(n) = &self.names[id.index()] {
             return (quote!(#n), ATOM);
         }
-        let paren = |s: &Self, a: u32, min: u8| {
+        let paren = |s: &Self, a: Id, min: u8| {
             let (t, p) = s.expr(a);
             if p < min { quote!((#t)) } else { t }
         };
-        match self.p.nodes[id as usize].op {
+        match self.p.node(id).op {
             Op::Param(i) => ((self.param)(i as usize), ATOM),
             Op::Q(i) => {
                 let i = Literal::usize_unsuffixed(i as usize);
@@ -151,9 +151,7 @@ impl Emitter<'_> {
             }
             Op::Neg(a) => {
                 // -(x * y) == (-x) * y exactly, and reads better.
-                if let (Op::Mul(x, y), None) =
-                    (self.p.nodes[a as usize].op, &self.names[a as usize])
-                {
+                if let (Op::Mul(x, y), None) = (self.p.node(a).op, &self.names[a.index()]) {
                     let (tx, px) = self.expr(x);
                     if px == ATOM {
                         let ty = paren(self, y, UNARY);
@@ -178,7 +176,7 @@ impl Emitter<'_> {
         }
     }
 
-    fn method(&self, recv: u32, call: TokenStream) -> (TokenStream, u8) {
+    fn method(&self, recv: Id, call: TokenStream) -> (TokenStream, u8) {
         let (t, p) = self.expr(recv);
         let t = if p < ATOM { quote!((#t)) } else { t };
         (quote!(#t.#call), ATOM)
@@ -199,10 +197,10 @@ const MAX_LETS: usize = 1500;
 /// the third input vector (`qdd`, `tau`) if the program reads one.
 pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> Body {
     let uses = p.use_counts();
-    let n = p.nodes.len();
+    let n = p.nodes().len();
     let mut sin_of = HashMap::new();
     let mut cos_of = HashMap::new();
-    for (i, node) in p.nodes.iter().enumerate() {
+    for (i, node) in p.nodes().iter().enumerate() {
         match node.op {
             Op::Sin(a) => {
                 sin_of.insert(a, i);
@@ -216,10 +214,10 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
     let mut eff = uses.clone();
     for (a, _) in sin_of.iter().filter(|(a, _)| cos_of.contains_key(*a)) {
         // A sin_cos reads its argument once.
-        eff[*a as usize] -= 1;
+        eff[a.index()] -= 1;
     }
-    let mut out_name: HashMap<u32, &str> = HashMap::new();
-    for o in &p.outputs {
+    let mut out_name: HashMap<Id, &str> = HashMap::new();
+    for o in p.outputs() {
         out_name.entry(o.node).or_insert(&o.name);
     }
     let mut taken: HashSet<String> = ["p", "q", "qd", "self"]
@@ -245,9 +243,9 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
     let mut bound = Vec::new();
     // Depth of each node's inline expression (0 when bound or a leaf).
     let mut depth = vec![0u32; n];
-    for (i, node) in p.nodes.iter().enumerate() {
+    for (i, node) in p.nodes().iter().enumerate() {
         let is_trig = matches!(node.op, Op::Sin(_) | Op::Cos(_));
-        let inline_depth = 1 + node.op.args().map(|a| depth[a as usize]).max().unwrap_or(0);
+        let inline_depth = 1 + node.op.args().map(|a| depth[a.index()]).max().unwrap_or(0);
         let bind = match node.op {
             Op::Param(_) | Op::Const(_) => false,
             Op::Q(_) | Op::Qd(_) | Op::U(_) => eff[i] >= 2,
@@ -255,7 +253,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
                 eff[i] >= 2
                     || is_trig
                     || inline_depth > MAX_INLINE_DEPTH
-                    || (p.outputs.len() > 1 && out_name.contains_key(&(i as u32)))
+                    || (p.outputs().len() > 1 && out_name.contains_key(&Id::from_index(i)))
             }
         };
         if !bind {
@@ -264,7 +262,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
             }
             continue;
         }
-        let base = match (node.op, out_name.get(&(i as u32)), &node.name) {
+        let base = match (node.op, out_name.get(&Id::from_index(i)), &node.name) {
             (Op::Q(k), _, _) => format!("q{}", k + 1),
             (Op::Qd(k), _, _) => format!("qd{}", k + 1),
             (Op::U(k), _, _) => format!("{u_name}{}", k + 1),
@@ -307,7 +305,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
         if done[i] {
             continue;
         }
-        let node = &p.nodes[i];
+        let node = &p.nodes()[i];
         let pair = match node.op {
             Op::Sin(a) => cos_of.get(&a).map(|&c| (i, c, a)),
             Op::Cos(a) => sin_of.get(&a).map(|&s| (s, i, a)),
@@ -328,7 +326,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
             em.names[c] = Some(rc);
             continue;
         }
-        let (t, _) = em.expr(i as u32);
+        let (t, _) = em.expr(Id::from_index(i));
         let r = read(i);
         if array {
             stmts.extend(quote!(#r = #t;));
@@ -338,19 +336,19 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
         em.names[i] = Some(r);
         done[i] = true;
     }
-    let outputs = p.outputs.iter().map(|o| em.expr(o.node).0).collect();
+    let outputs = p.outputs().iter().map(|o| em.expr(o.node).0).collect();
     let uses_q = p
-        .nodes
+        .nodes()
         .iter()
         .enumerate()
         .any(|(i, nd)| matches!(nd.op, Op::Q(_)) && uses[i] > 0);
     let uses_qd = p
-        .nodes
+        .nodes()
         .iter()
         .enumerate()
         .any(|(i, nd)| matches!(nd.op, Op::Qd(_)) && uses[i] > 0);
     let uses_u = p
-        .nodes
+        .nodes()
         .iter()
         .enumerate()
         .any(|(i, nd)| matches!(nd.op, Op::U(_)) && uses[i] > 0);

@@ -1,7 +1,7 @@
 //! The interpreted backend: a [`Program`] compiled into a flat list of instructions over a
 //! scratch buffer, for models derived at run time (no allocation per call).
 
-use super::ir::{Op, Program};
+use super::ir::{Id, Op, Program};
 
 /// One instruction; operands and destinations are scratch slots.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,35 +60,37 @@ impl Program {
 impl Tape {
     /// Compiles a program (slot `i` holds node `i`).
     pub fn new(p: &Program) -> Tape {
-        let np = p.params.len() as u32;
-        let dof = p.dof as u32;
+        // Slot `i` holds node `i`.
+        let slot = |id: Id| id.index() as u32;
+        let np = p.params().len() as u32;
+        let dof = p.dof() as u32;
         let mut t = Tape {
-            params: p.params.clone(),
-            dof: p.dof,
+            params: p.params().to_vec(),
+            dof: p.dof(),
             param_loads: Vec::new(),
             consts: Vec::new(),
             state_loads: Vec::new(),
-            uses_u: p.nodes.iter().any(|n| matches!(n.op, Op::U(_))),
+            uses_u: p.nodes().iter().any(|n| matches!(n.op, Op::U(_))),
             instrs: Vec::new(),
             n_param_instrs: 0,
-            outputs: p.outputs.iter().map(|o| o.node).collect(),
-            scratch_len: p.nodes.len().max(1),
+            outputs: p.outputs().iter().map(|o| slot(o.node)).collect(),
+            scratch_len: p.nodes().len().max(1),
         };
         // The cosine partner of each sine, so that one sin_cos fills both.
         let (mut sin_of, mut cos_of) = (
             std::collections::HashMap::new(),
             std::collections::HashMap::new(),
         );
-        for (i, n) in p.nodes.iter().enumerate() {
+        for (i, n) in p.nodes().iter().enumerate() {
             match n.op {
-                Op::Sin(a) => sin_of.insert(a, i as u32),
-                Op::Cos(a) => cos_of.insert(a, i as u32),
+                Op::Sin(a) => sin_of.insert(slot(a), i as u32),
+                Op::Cos(a) => cos_of.insert(slot(a), i as u32),
                 _ => None,
             };
         }
-        let mut fused = vec![false; p.nodes.len()];
+        let mut fused = vec![false; p.nodes().len()];
         let prefix = p.param_prefix();
-        for (i, n) in p.nodes.iter().enumerate() {
+        for (i, n) in p.nodes().iter().enumerate() {
             let d = i as u32;
             if i == prefix {
                 t.n_param_instrs = t.instrs.len();
@@ -115,33 +117,33 @@ impl Tape {
                     continue;
                 }
                 _ if fused[i] => continue,
-                Op::Add(a, b) => Instr::Add(d, a, b),
-                Op::Sub(a, b) => Instr::Sub(d, a, b),
-                Op::Mul(a, b) => Instr::Mul(d, a, b),
-                Op::Div(a, b) => Instr::Div(d, a, b),
-                Op::Powf(a, b) => Instr::Powf(d, a, b),
-                Op::Neg(a) => Instr::Neg(d, a),
-                Op::Sqrt(a) => Instr::Sqrt(d, a),
-                Op::Sin(a) => match cos_of.get(&a) {
+                Op::Add(a, b) => Instr::Add(d, slot(a), slot(b)),
+                Op::Sub(a, b) => Instr::Sub(d, slot(a), slot(b)),
+                Op::Mul(a, b) => Instr::Mul(d, slot(a), slot(b)),
+                Op::Div(a, b) => Instr::Div(d, slot(a), slot(b)),
+                Op::Powf(a, b) => Instr::Powf(d, slot(a), slot(b)),
+                Op::Neg(a) => Instr::Neg(d, slot(a)),
+                Op::Sqrt(a) => Instr::Sqrt(d, slot(a)),
+                Op::Sin(a) => match cos_of.get(&slot(a)) {
                     Some(&c) => {
                         fused[c as usize] = true;
-                        Instr::SinCos(d, c, a)
+                        Instr::SinCos(d, c, slot(a))
                     }
-                    None => Instr::Sin(d, a),
+                    None => Instr::Sin(d, slot(a)),
                 },
-                Op::Cos(a) => match sin_of.get(&a) {
+                Op::Cos(a) => match sin_of.get(&slot(a)) {
                     Some(&sn) => {
                         fused[sn as usize] = true;
-                        Instr::SinCos(sn, d, a)
+                        Instr::SinCos(sn, d, slot(a))
                     }
-                    None => Instr::Cos(d, a),
+                    None => Instr::Cos(d, slot(a)),
                 },
-                Op::Tan(a) => Instr::Tan(d, a),
-                Op::Sign(a) => Instr::Sign(d, a),
+                Op::Tan(a) => Instr::Tan(d, slot(a)),
+                Op::Sign(a) => Instr::Sign(d, slot(a)),
             };
             t.instrs.push(ins);
         }
-        if prefix >= p.nodes.len() {
+        if prefix >= p.nodes().len() {
             t.n_param_instrs = t.instrs.len();
         }
         t

@@ -188,23 +188,23 @@ fn trigonometry_and_symmetry_are_shared() {
     )
     .unwrap();
     let ps = program_for(&eq);
-    let count = |p: &Program, f: fn(&Op) -> bool| p.nodes.iter().filter(|n| f(&n.op)).count();
+    let count = |p: &Program, f: fn(&Op) -> bool| p.nodes().iter().filter(|n| f(&n.op)).count();
     // terms needs cos q1, sin/cos q2 and cos(q1 + q2): one sin and one cos of each joint
     // angle, cos(q1 + q2) by angle addition from them.
     assert_eq!(count(&ps.terms, |o| matches!(o, Op::Cos(_))), 2);
     assert_eq!(count(&ps.terms, |o| matches!(o, Op::Sin(_))), 2);
-    for n in &ps.terms.nodes {
+    for n in ps.terms.nodes() {
         if let Op::Sin(a) | Op::Cos(a) = n.op {
             assert!(
-                matches!(ps.terms.nodes[a as usize].op, Op::Q(_)),
+                matches!(ps.terms.node(a).op, Op::Q(_)),
                 "sin/cos of a sum: {n:?}"
             );
         }
     }
     // M21 is M12's node.
     assert_eq!(
-        ps.mass_matrix.outputs[1].node,
-        ps.mass_matrix.outputs[2].node
+        ps.mass_matrix.outputs()[1].node,
+        ps.mass_matrix.outputs()[2].node
     );
     // The tape fuses sin and cos of q2 into one sin_cos.
     let tape = ps.terms.tape();
@@ -213,7 +213,7 @@ fn trigonometry_and_symmetry_are_shared() {
     let uses = ps.terms.use_counts();
     let shared = ps
         .terms
-        .nodes
+        .nodes()
         .iter()
         .enumerate()
         .any(|(i, n)| n.name.as_deref() == Some("m2_a1_a2") && uses[i] >= 2);
@@ -229,8 +229,13 @@ fn folding_removes_every_parameter() {
     )
     .unwrap();
     let ps = program_for(&eq);
-    assert!(ps.terms.params.is_empty());
-    assert!(!ps.terms.nodes.iter().any(|n| matches!(n.op, Op::Param(_))));
+    assert!(ps.terms.params().is_empty());
+    assert!(
+        !ps.terms
+            .nodes()
+            .iter()
+            .any(|n| matches!(n.op, Op::Param(_)))
+    );
     // Zeros are folded: M of the point-mass arm has 2 cos, 2 mul, 2 add and no more.
     assert!(
         ps.mass_matrix.op_count() <= 7,

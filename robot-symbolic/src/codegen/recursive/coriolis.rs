@@ -48,18 +48,16 @@ fn cross_matrix(b: &mut Builder, x: V3) -> [[Id; 3]; 3] {
 }
 
 fn mat6_mul(b: &mut Builder, x: &Mat6, y: &Mat6) -> Mat6 {
-    let mut out = [[0; 6]; 6];
-    for r in 0..6 {
-        for c in 0..6 {
+    std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
             let mut acc = b.lit(0.0);
             for k in 0..6 {
                 let p = b.mul(x[r][k], y[k][c]);
                 acc = b.add(acc, p);
             }
-            out[r][c] = acc;
-        }
-    }
-    out
+            acc
+        })
+    })
 }
 
 fn mat6_vec(b: &mut Builder, x: &Mat6, v: Vec6, transpose: bool) -> Vec6 {

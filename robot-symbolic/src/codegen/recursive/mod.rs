@@ -161,19 +161,17 @@ impl<'a> Chain<'a> {
             let c = &j.com;
             let h = scale(&j.mass, c);
             let cc = dot(c, c);
-            let mut inertia = [0; 6];
-            for (k, (r, s)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
-                .into_iter()
-                .enumerate()
-            {
+            let entries = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+            let inertia: Sym3 = std::array::from_fn(|k| {
+                let (r, s) = entries[k];
                 let mut e = j.inertia[r][s].clone();
                 let mut par = -&c[r].mul(&c[s]);
                 if r == s {
                     par = &par + &cc;
                 }
                 e = &e + &j.mass.mul(&par);
-                inertia[k] = low.expr(&e);
-            }
+                low.expr(&e)
+            });
             links.push(Link {
                 kind: j.kind,
                 form,

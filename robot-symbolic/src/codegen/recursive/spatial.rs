@@ -66,24 +66,22 @@ pub trait VecOps {
     /// `x cross y`.
     fn cross(&mut self, x: V3, y: V3) -> V3 {
         let b = self.builder();
-        let mut c = [0; 3];
-        for (k, (i, j)) in [(1, 2), (2, 0), (0, 1)].into_iter().enumerate() {
+        let pairs = [(1, 2), (2, 0), (0, 1)];
+        std::array::from_fn(|k| {
+            let (i, j) = pairs[k];
             let (p, q) = (b.mul(x[i], y[j]), b.mul(x[j], y[i]));
-            c[k] = b.sub(p, q);
-        }
-        c
+            b.sub(p, q)
+        })
     }
 
     /// `S x` for a symmetric matrix.
     fn sym_mul(&mut self, s: Sym3, x: V3) -> V3 {
         let b = self.builder();
-        let mut out = [0; 3];
-        for (r, o) in out.iter_mut().enumerate() {
+        std::array::from_fn(|r| {
             let t: Vec<Id> = (0..3).map(|c| b.mul(s[sym_index(r, c)], x[c])).collect();
             let s01 = b.add(t[0], t[1]);
-            *o = b.add(s01, t[2]);
-        }
-        out
+            b.add(s01, t[2])
+        })
     }
 
     /// `x + y` for symmetric matrices.
