@@ -2,7 +2,7 @@
 //!
 //! A model file ([`model`]) is lowered into exact canonical expressions ([`expr`]), the
 //! equations of motion are derived from it by recursive Newton-Euler or by Lagrange
-//! ([`derive`]), and the result is printed or turned into Rust code.
+//! ([`mod@derive`]), and the result is printed or turned into Rust code.
 //!
 //! ```
 //! use robot_symbolic::{Equations, Method, ParamMode, model::Model};
@@ -11,6 +11,8 @@
 //! let eq = Equations::derive(&model, &ParamMode::Symbolic, Method::NewtonEuler).unwrap();
 //! assert_eq!(eq.dof(), 2);
 //! ```
+
+#![warn(missing_docs)]
 
 pub mod codegen;
 pub mod derive;

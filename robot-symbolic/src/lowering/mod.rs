@@ -7,7 +7,8 @@
 //! multiple of pi/2 (a twist of 0.3 rad) joins the trigonometric basis as an angle of its
 //! own, so that sin^2 + cos^2 = 1 still holds structurally.
 //!
-//! [`joint`] lowers whole joints (DH rows or general frames) and the gravity vector.
+//! The `joint` submodule lowers whole joints (DH rows or general frames), the gravity vector
+//! and the tool ([`lower_model`]).
 
 mod error;
 mod joint;
