@@ -152,22 +152,8 @@ fn expand(args: Args, s: ItemStruct) -> TokenStream {
             return error(span, &msg, &info, None);
         }
     };
-    let urdf = [".urdf", ".xml"].iter().any(|e| shown.ends_with(e))
-        || source
-            .trim_start_matches('\u{feff}')
-            .trim_start()
-            .starts_with('<');
     let tip = args.tip.as_ref().map(LitStr::value);
-    let parsed = match (urdf, &args.tip) {
-        (true, _) => Model::parse_urdf(&source, &shown, tip.as_deref()),
-        (false, Some(t)) => {
-            let msg = format!(
-                "{shown}: error: `tip` chooses a link of a URDF file; this is a TOML model file"
-            );
-            return error(t.span(), &msg, &info, None);
-        }
-        (false, None) => Model::parse(&source, &shown),
-    };
+    let parsed = Model::parse_with(&source, &shown, tip.as_deref());
     let model = match parsed {
         Ok(l) => l.model,
         Err(errs) => return error(span, &errs.to_string(), &info, Some(&include)),

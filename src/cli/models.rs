@@ -95,11 +95,7 @@ pub const EXAMPLES: [Example; 8] = [
 impl Example {
     /// The parsed model.
     pub fn model(&self) -> Result<Model, CliError> {
-        let loaded = if self.file.ends_with(".urdf") {
-            Model::parse_urdf(self.source, self.file, self.tip)
-        } else {
-            Model::parse(self.source, self.file)
-        };
+        let loaded = Model::parse_with(self.source, self.file, self.tip);
         loaded
             .map(|l| l.model)
             .map_err(|e| CliError::input(e.to_string().trim_end().to_string()))

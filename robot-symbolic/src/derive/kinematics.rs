@@ -62,7 +62,6 @@ pub fn link_frame(j: &LoweredJoint) -> LinkFrame {
             };
         }
     };
-    let j = Dh { a, d };
     match dh {
         DhConvention::Standard => LinkFrame {
             rot: [
@@ -70,9 +69,9 @@ pub fn link_frame(j: &LoweredJoint) -> LinkFrame {
                 [st.clone(), ct.mul(ca), -&ct.mul(sa)],
                 [z(), sa.clone(), ca.clone()],
             ],
-            pos: [j.a.mul(ct), j.a.mul(st), j.d.clone()],
+            pos: [a.mul(ct), a.mul(st), d.clone()],
             axis: [z(), z(), Expr::int(1)],
-            axis_offset: [j.a.mul(ct), j.a.mul(st), j.d.clone()],
+            axis_offset: [a.mul(ct), a.mul(st), d.clone()],
         },
         DhConvention::Modified => LinkFrame {
             rot: [
@@ -80,17 +79,11 @@ pub fn link_frame(j: &LoweredJoint) -> LinkFrame {
                 [ca.mul(st), ca.mul(ct), -sa],
                 [sa.mul(st), sa.mul(ct), ca.clone()],
             ],
-            pos: [j.a.clone(), -&sa.mul(j.d), ca.mul(j.d)],
+            pos: [a.clone(), -&sa.mul(d), ca.mul(d)],
             axis: [z(), -sa, ca.clone()],
             axis_offset: [z(), z(), z()],
         },
     }
-}
-
-/// A DH row's lengths.
-struct Dh<'a> {
-    a: &'a Expr,
-    d: &'a Expr,
 }
 
 /// Whether a joint is revolute.

@@ -111,20 +111,26 @@ impl Model {
     pub fn load_with(path: &Path, tip: Option<&str>) -> Result<Loaded, ModelErrors> {
         let shown = path.display().to_string();
         let source = read_text(path, &shown)?;
-        if is_urdf(path, &source) {
-            return Model::parse_urdf(&source, &shown, tip);
+        Model::parse_with(&source, &shown, tip)
+    }
+
+    /// [`Model::load_with`] on text already read: URDF or TOML by `path`'s extension, else
+    /// by the text's first character (see there).
+    pub fn parse_with(source: &str, path: &str, tip: Option<&str>) -> Result<Loaded, ModelErrors> {
+        if is_urdf(Path::new(path), source) {
+            return Model::parse_urdf(source, path, tip);
         }
         if let Some(tip) = tip {
             return Err(whole_file(
-                &shown,
+                path,
                 format!(
-                    "a tip link (`{}`) is given, but `{shown}` is a TOML model file: the tip chooses the chain of a URDF file",
+                    "a tip link (`{}`) is given, but `{path}` is a TOML model file: the tip chooses the chain of a URDF file",
                     value::short(tip)
                 ),
             ));
         }
-        let text = source.strip_prefix('\u{feff}').unwrap_or(&source);
-        Model::parse(text, &shown)
+        let text = source.strip_prefix('\u{feff}').unwrap_or(source);
+        Model::parse(text, path)
     }
 }
 
