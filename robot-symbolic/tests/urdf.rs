@@ -196,20 +196,13 @@ fn texts_are_kept_where_no_arithmetic_happens() {
     };
     assert_eq!(f0.xyz, [num("0.0"), num("0.0"), num("0.089159")]);
     assert_eq!(f0.axis, [num("0"), num("0"), num("1")]);
-    // 1.57079632679 snaps to pi/2, with a warning naming the joint and the value.
+    // 1.57079632679 is 4.9e-12 short of pi/2: kept as written (Pinocchio and MuJoCo read
+    // it so), without a word; only the double nearest to a multiple of pi/2 snaps.
     let Placement::Frame(f1) = &m.joints[1].placement else {
         panic!("a frame joint")
     };
-    let half_pi = PExpr::Div(Box::new(PExpr::Pi), Box::new(PExpr::Num("2".into())));
-    assert_eq!(f1.rpy[1], half_pi);
-    assert!(
-        loaded
-            .warnings
-            .iter()
-            .any(|w| w.message.contains("shoulder_lift_joint")
-                && w.message.contains("1.57079632679")
-                && w.line == 86)
-    );
+    assert_eq!(f1.rpy[1], num("1.57079632679"));
+    assert!(loaded.warnings.iter().all(|w| !w.message.contains("rpy")));
     assert_eq!(m.joints[2].com, [num("0.0"), num("0.0"), num("0.25")]);
     assert_eq!(m.joints[2].inertia[0][0], num("0.049443313556"));
     assert_eq!(

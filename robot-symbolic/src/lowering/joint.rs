@@ -234,9 +234,6 @@ fn rpy_turns(
     Ok(turns)
 }
 
-/// Axes within this of a signed coordinate axis (after normalizing) are taken as it.
-const AXIS_SNAP: f64 = 1e-9;
-
 fn lower_frame(
     low: &mut CanonicalLowering,
     f: &JointFrame,
@@ -262,7 +259,9 @@ fn lower_frame(
     let u = u.map(|x| x / norm);
     let q = Expr::var(Var::Q(i as u16));
     let joint = || vec![(Angle::Joint(i as u16), 1)];
-    let basis = (0..3).find(|&k| (u[k].abs() - 1.0).abs() <= AXIS_SNAP);
+    // A coordinate axis only when the other two components are exactly zero: an axis a hair
+    // off one (1e-12) is kept as written, as Pinocchio and MuJoCo read it.
+    let basis = (0..3).find(|&k| (0..3).all(|j| j == k || u[j] == 0.0));
     // The axis as exact expressions, and the joint's rotation about it.
     let (axis, motion) = match basis {
         Some(k) => {

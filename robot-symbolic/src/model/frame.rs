@@ -1,16 +1,18 @@
-//! Angles of general frames: an rpy angle written as a decimal that is a multiple of pi/2
-//! to within 1e-9 (URDF files write `1.5707963267948966` or `3.14159265359`) is snapped to
-//! the exact multiple, so that the frame is a signed permutation and the equations stay
-//! exact.
+//! Angles of general frames: an rpy angle written as a decimal that *is* a multiple of
+//! pi/2 to double precision (URDF files write `1.5707963267948966`, the double nearest to
+//! pi/2) is taken as that exact multiple, so that the frame is a signed permutation and
+//! the equations stay exact. Any other decimal is kept exactly as written, however close
+//! it comes: the UR files' `1.57079632679` is 4.9e-12 short of pi/2, and Pinocchio and
+//! MuJoCo read it as that number, so robot-sim does too (a file gets exact structural
+//! zeros by writing `pi/2`, or the double nearest to it).
 
 use super::pexpr::PExpr;
 
-/// How close to a multiple of pi/2 an rpy angle must be to snap.
-pub const SNAP_TOLERANCE: f64 = 1e-9;
-
-/// The multiple `k` of pi/2 that a plain number (`Num` or `Neg(Num)`) is within
-/// [`SNAP_TOLERANCE`] of, with the number's value; `None` for anything else, for exact
-/// zero (nothing to snap) and for expressions, which are exact as written.
+/// The multiple `k` of pi/2 that a plain number (`Num` or `Neg(Num)`) equals to double
+/// precision, with the number's value: the number parses to the double nearest to
+/// `k pi/2`, or to `k` times the double nearest to pi/2 (what a program printing
+/// `k * M_PI_2` writes). `None` for anything else, for exact zero (nothing to snap) and for
+/// expressions, which are exact as written.
 pub fn quarter_turns(e: &PExpr) -> Option<(i64, f64)> {
     let value = match e {
         PExpr::Num(s) => s.parse::<f64>().ok()?,
@@ -23,9 +25,13 @@ pub fn quarter_turns(e: &PExpr) -> Option<(i64, f64)> {
     if value == 0.0 || !value.is_finite() || value.abs() > 1e6 {
         return None;
     }
-    let k = (value / std::f64::consts::FRAC_PI_2).round();
-    let off = (value - k * std::f64::consts::FRAC_PI_2).abs();
-    (off <= SNAP_TOLERANCE).then_some((k as i64, value))
+    use std::f64::consts::FRAC_PI_2;
+    // pi/2 = FRAC_PI_2 + PI_2_LOW to about 1e-33, so one fused multiply-add rounds k pi/2
+    // itself (k * FRAC_PI_2 can be an ulp away from it, e.g. for k = 3).
+    const PI_2_LOW: f64 = 6.123_233_995_736_766e-17;
+    let k = (value / FRAC_PI_2).round();
+    let nearest = k.mul_add(FRAC_PI_2, k * PI_2_LOW);
+    (value == nearest || value == k * FRAC_PI_2).then_some((k as i64, value))
 }
 
 /// `k pi/2` as an expression: `0`, `pi/2`, `-pi/2`, `pi`, `3*pi/2`, ...
@@ -73,7 +79,21 @@ mod tests {
             quarter_turns(&num(-1.5707963267948966)).map(|x| x.0),
             Some(-1)
         );
-        assert_eq!(quarter_turns(&num(3.14159265359)).map(|x| x.0), Some(2));
+        assert_eq!(
+            quarter_turns(&num(std::f64::consts::PI)).map(|x| x.0),
+            Some(2)
+        );
+        assert_eq!(quarter_turns(&num(4.71238898038469)).map(|x| x.0), Some(3));
+        assert_eq!(
+            quarter_turns(&num(-4.71238898038469)).map(|x| x.0),
+            Some(-3)
+        );
+        assert_eq!(quarter_turns(&num(6.283185307179586)).map(|x| x.0), Some(4));
+        // Written short of pi/2 or pi: kept as written (the UR and Kinova files' values).
+        assert_eq!(quarter_turns(&num(3.14159265359)), None);
+        assert_eq!(quarter_turns(&num(1.57079632679)), None);
+        assert_eq!(quarter_turns(&num(-1.570796327)), None);
+        assert_eq!(quarter_turns(&num(1.5707963267948963)), None);
         assert_eq!(quarter_turns(&num(1.5708)), None);
         assert_eq!(quarter_turns(&num(0.0)), None);
         assert_eq!(quarter_turns(&num(0.3)), None);

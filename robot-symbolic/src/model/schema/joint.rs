@@ -6,7 +6,7 @@ use std::ops::Range;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::super::frame::{quarter_turn_expr, quarter_turn_text, quarter_turns};
+use super::super::frame::{quarter_turn_expr, quarter_turns};
 use super::super::{DhConvention, DhRow, Joint, JointFrame, JointKind, Limits, Placement, Tool};
 use super::{JointSites, PExpr, Walker, article, zeros3};
 
@@ -205,8 +205,8 @@ impl Walker<'_, '_> {
         JointFrame { xyz, rpy, axis }
     }
 
-    /// An inline table `{ xyz = [..], rpy = [..] }` (both default to zeros); rpy angles that
-    /// are multiples of pi/2 to within 1e-9 are snapped, with a warning.
+    /// An inline table `{ xyz = [..], rpy = [..] }` (both default to zeros); an rpy angle that
+    /// is a multiple of pi/2 to double precision is taken as exactly it.
     fn origin(
         &mut self,
         v: &Spanned<DeValue<'_>>,
@@ -235,17 +235,9 @@ impl Walker<'_, '_> {
                 for (i, item) in items.iter().enumerate() {
                     let label = ["roll", "pitch", "yaw"][i];
                     let (e, _) = self.expr(item, format!("`{key}.rpy[{i}]` ({label}){of}"));
+                    // The double nearest to k pi/2 is k pi/2; anything else stays as written.
                     rpy[i] = match quarter_turns(&e) {
-                        Some((k, value)) => {
-                            self.diags.warning(
-                                item.span(),
-                                format!(
-                                    "`{key}.rpy[{i}]` ({label}){of}: {value} is taken as exactly {} (it is within 1e-9 of it)",
-                                    quarter_turn_text(k)
-                                ),
-                            );
-                            quarter_turn_expr(k)
-                        }
+                        Some((k, _)) => quarter_turn_expr(k),
                         None => e,
                     };
                 }

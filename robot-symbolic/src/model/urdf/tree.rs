@@ -367,8 +367,8 @@ impl Reader<'_, '_> {
         Some([it.next()?, it.next()?, it.next()?])
     }
 
-    /// `<origin xyz rpy>` (both default to zeros); rpy angles within 1e-9 of a multiple of
-    /// pi/2 snap to it, with a warning.
+    /// `<origin xyz rpy>` (both default to zeros); an rpy angle that is a multiple of pi/2
+    /// to double precision is taken as exactly it.
     fn origin(&mut self, parent: Node<'_, '_>, of: &str) -> Pose {
         let mut pose = Pose::identity();
         let Some(node) = Self::child(parent, "origin") else {
@@ -378,24 +378,8 @@ impl Reader<'_, '_> {
             pose.xyz = xyz;
         }
         if let Some(rpy) = self.vec3(node, "rpy", of) {
-            let span = self.attr_span(node, "rpy");
-            for (k, num) in rpy.into_iter().enumerate() {
-                let angle = Angle::new(num);
-                if let Some(q) = angle.quarter
-                    && angle.num.value != 0.0
-                {
-                    self.diags.warning(
-                        span.clone(),
-                        format!(
-                            "{of}: rpy {} {} is taken as exactly {} (it is within 1e-9 of it)",
-                            ["roll", "pitch", "yaw"][k],
-                            angle.num.expr(),
-                            crate::model::frame::quarter_turn_text(q)
-                        ),
-                    );
-                }
-                pose.rpy[k] = angle;
-            }
+            // Exact multiples of pi/2 (to double precision) snap; the rest stays as written.
+            pose.rpy = rpy.map(Angle::new);
         }
         pose
     }

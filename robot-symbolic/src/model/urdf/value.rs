@@ -139,7 +139,7 @@ impl Angle {
         }
     }
 
-    /// The number, snapped when within 1e-9 of a nonzero multiple of pi/2.
+    /// The number, snapped when it is a nonzero multiple of pi/2 to double precision.
     pub(crate) fn new(num: Num) -> Angle {
         let quarter = quarter_turns(&num.expr()).map(|(k, _)| k);
         Angle { num, quarter }
