@@ -14,6 +14,7 @@ use nalgebra::{SMatrix, SVector};
 use thiserror::Error;
 
 use crate::dynamics::{Dynamics, Terms};
+use crate::stops::{JointStops, StopSide};
 
 /// Which friction law the simulation applies.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -147,13 +148,31 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
     friction: FrictionModel,
 ) -> Result<SVector<f64, N>, DynamicsError> {
     match friction {
-        FrictionModel::Exact => arm.forward_dynamics(q, qd, tau),
+        FrictionModel::StickSlip => {
+            let none = JointStops::none();
+            constrained_accelerations(arm, q, qd, tau, friction, &none).map(|(a, _)| a)
+        }
+        _ => unconstrained(arm, q, qd, tau, friction),
+    }
+}
+
+/// Forward dynamics under a friction law with nothing held: the exact law's program (which
+/// stick-slip is while no joint is at rest), or the smooth law traded in.
+#[inline]
+fn unconstrained<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+    friction: FrictionModel,
+) -> Result<SVector<f64, N>, DynamicsError> {
+    match friction {
         // The arm's program applies its own law; trade it for the smooth one.
         FrictionModel::Smooth { velocity_scale } => {
             let swap = arm.friction(qd) - smooth_friction(arm, qd, velocity_scale);
             arm.forward_dynamics(q, qd, &(tau + swap))
         }
-        FrictionModel::StickSlip => stick_slip_accelerations(arm, q, qd, tau).map(|(a, _)| a),
+        FrictionModel::Exact | FrictionModel::StickSlip => arm.forward_dynamics(q, qd, tau),
     }
 }
 
@@ -171,32 +190,79 @@ pub fn stick_slip_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
     qd: &SVector<f64, N>,
     tau: &SVector<f64, N>,
 ) -> Result<(SVector<f64, N>, [bool; N]), DynamicsError> {
+    let none = JointStops::none();
+    let (qdd, holds) = constrained_accelerations(arm, q, qd, tau, FrictionModel::StickSlip, &none)?;
+    Ok((qdd, holds.map(|h| h == Hold::Stuck)))
+}
+
+/// What holds a joint at rest in [`constrained_accelerations`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Hold {
+    /// Nothing: the joint moves as the equations say.
+    Free,
+    /// Stick-slip friction: at rest with a holding torque within its Coulomb level.
+    Stuck,
+    /// A joint stop: resting on it, pushed into it (see [`crate::stops`]).
+    Stop(StopSide),
+}
+
+/// Forward dynamics with joints held at rest: by stick-slip friction ([`FrictionModel::
+/// StickSlip`], a joint at rest with `c > 0`) and by joint stops (a joint resting exactly on
+/// one, at exactly zero velocity). The accelerations, and what holds each joint.
+///
+/// Every candidate starts held: its acceleration is zero and the torque that holds it
+/// (`hold = tau - V - g - (M qdd)_i`, the joint's friction torque in `M qdd + V + F + g =
+/// tau`) is solved with the coupling through M. A hold must be admissible: within `[-c, c]`
+/// for friction; for a lower stop, which can only push up, at most `c` (the friction a
+/// stick-slip joint also has, else 0), for an upper stop at least `-c`. The joint most
+/// beyond its bound (relative to it) is released, with the Coulomb torque `c` opposing its
+/// push under stick-slip, and the rest solved again, until every hold is admissible.
+pub fn constrained_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+    friction: FrictionModel,
+    stops: &JointStops<N>,
+) -> Result<(SVector<f64, N>, [Hold; N]), DynamicsError> {
     let (b, c) = arm.friction_coefficients();
-    let mut stuck = [false; N];
+    let stick_slip = friction == FrictionModel::StickSlip;
+    let mut hold = [Hold::Free; N];
     for i in 0..N {
-        stuck[i] = qd[i] == 0.0 && c[i] > 0.0;
+        hold[i] = match stops.resting(i, q[i], qd[i]) {
+            Some(side) => Hold::Stop(side),
+            None if stick_slip && qd[i] == 0.0 && c[i] > 0.0 => Hold::Stuck,
+            None => Hold::Free,
+        };
     }
-    if !stuck.contains(&true) {
-        return arm.forward_dynamics(q, qd, tau).map(|a| (a, stuck));
+    if !hold.iter().any(|h| *h != Hold::Free) {
+        return unconstrained(arm, q, qd, tau, friction).map(|a| (a, hold));
     }
     let terms = arm.terms(q, qd);
     // Net torque on each joint besides friction and inertia.
     let load = tau - terms.other_effects - terms.gravity;
-    // Direction of the Coulomb torque of a released joint at rest.
+    // The friction law of a joint that is not held.
+    let law = |i: usize| match friction {
+        FrictionModel::Smooth { velocity_scale } => {
+            b[i] * qd[i] + c[i] * (qd[i] / velocity_scale).tanh()
+        }
+        _ => b[i] * qd[i] + c[i] * crate::dynamics::sign(qd[i]),
+    };
+    // Direction of the Coulomb torque of a released joint at rest (stick-slip only).
     let mut push = [0.0_f64; N];
     loop {
         let mut held = terms;
         for i in 0..N {
-            held.friction[i] = if stuck[i] {
-                // The row becomes qdd_i = 0: friction takes all of the load.
+            held.friction[i] = if hold[i] != Hold::Free {
+                // The row becomes qdd_i = 0: the constraint takes all of the load.
                 load[i]
-            } else if qd[i] == 0.0 {
+            } else if qd[i] == 0.0 && stick_slip {
                 c[i] * push[i]
             } else {
-                b[i] * qd[i] + c[i] * crate::dynamics::sign(qd[i])
+                law(i)
             };
         }
-        for i in (0..N).filter(|&i| stuck[i]) {
+        for i in (0..N).filter(|&i| hold[i] != Hold::Free) {
             let diag = held.mass_matrix[(i, i)];
             for k in 0..N {
                 held.mass_matrix[(i, k)] = 0.0;
@@ -205,25 +271,43 @@ pub fn stick_slip_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
             held.mass_matrix[(i, i)] = diag;
         }
         let mut qdd = solve_accelerations(&held, q, tau)?;
-        for i in (0..N).filter(|&i| stuck[i]) {
+        for i in (0..N).filter(|&i| hold[i] != Hold::Free) {
             qdd[i] = 0.0;
         }
-        // The holding torques: what friction must supply for M qdd = load - F on stuck rows.
+        // The holding torques: what the constraint must supply on the held rows.
         let inertial = terms.mass_matrix * qdd;
         let mut worst: Option<(usize, f64, f64)> = None;
-        for i in (0..N).filter(|&i| stuck[i]) {
-            let hold = load[i] - inertial[i];
-            let over = hold.abs() / c[i];
-            if over > 1.0 + 1e-12 && worst.is_none_or(|(_, o, _)| over > o) {
-                worst = Some((i, over, hold));
+        for i in (0..N).filter(|&i| hold[i] != Hold::Free) {
+            let h = load[i] - inertial[i];
+            let cap = if stick_slip { c[i] } else { 0.0 };
+            // How far beyond its bound the hold is, relative to the bound (an infinite
+            // ratio, ordered by the torque, where the bound is 0).
+            let beyond = |excess: f64| {
+                if cap > 0.0 {
+                    1.0 + excess / cap
+                } else if excess > 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                }
+            };
+            let over = match hold[i] {
+                Hold::Stuck => h.abs() / c[i],
+                Hold::Stop(StopSide::Lower) => beyond(h - cap),
+                Hold::Stop(StopSide::Upper) => beyond(-h - cap),
+                Hold::Free => 0.0,
+            };
+            let more = |(_, o, w): (usize, f64, f64)| over > o || (over == o && h.abs() > w.abs());
+            if over > 1.0 + 1e-12 && worst.is_none_or(more) {
+                worst = Some((i, over, h));
             }
         }
         match worst {
-            Some((i, _, hold)) => {
-                stuck[i] = false;
-                push[i] = hold.signum();
+            Some((i, _, h)) => {
+                hold[i] = Hold::Free;
+                push[i] = h.signum();
             }
-            None => return Ok((qdd, stuck)),
+            None => return Ok((qdd, hold)),
         }
     }
 }
@@ -237,9 +321,22 @@ pub fn would_stick<const N: usize, D: Dynamics<N> + ?Sized>(
     tau: &SVector<f64, N>,
     i: usize,
 ) -> Result<bool, DynamicsError> {
+    would_stick_with(arm, q, qd, tau, i, &JointStops::none())
+}
+
+/// [`would_stick`] with joint stops holding the joints that rest on them.
+pub fn would_stick_with<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+    i: usize,
+    stops: &JointStops<N>,
+) -> Result<bool, DynamicsError> {
     let mut at_rest = *qd;
     at_rest[i] = 0.0;
-    stick_slip_accelerations(arm, q, &at_rest, tau).map(|(_, stuck)| stuck[i])
+    constrained_accelerations(arm, q, &at_rest, tau, FrictionModel::StickSlip, stops)
+        .map(|(_, hold)| hold[i] == Hold::Stuck)
 }
 
 /// The default of [`Dynamics::forward_dynamics`]: [`Dynamics::terms`], then the L D L^T

@@ -15,6 +15,7 @@ pub mod integrate;
 pub mod kinematics;
 pub mod outputs;
 mod scheme;
+pub mod stops;
 #[cfg(feature = "sweeps")]
 pub mod sweep;
 pub mod trajectory;

@@ -15,6 +15,7 @@ use crate::atomic::write_atomically;
 use nalgebra::SVector;
 
 use crate::scheme::IntegratorKind;
+use crate::stops::StopHit;
 
 /// Work done by the integrator over a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -26,6 +27,20 @@ pub struct IntegratorStats {
     /// Evaluations of the right-hand side (torque input + forward dynamics), including those
     /// that give the reported samples their `qdd` and `tau`.
     pub function_evaluations: usize,
+}
+
+/// The energy exchanged over a run, integrated by the integrator alongside the state (with
+/// the same stages and weights as the state itself, so to the scheme's own order) rather
+/// than from the samples afterwards: the energy balance
+/// `E(end) - E(0) = input - friction - stops + drift` then measures the integrator's drift.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Work {
+    /// Work of the input torques, `integral tau . qd dt`, J.
+    pub input: f64,
+    /// Energy dissipated by friction, `integral F(qd) . qd dt`, J (>= 0).
+    pub friction: f64,
+    /// Kinetic energy taken by joint-stop impacts, J (>= 0).
+    pub stops: f64,
 }
 
 /// The state and derived quantities at one sample time.
@@ -65,6 +80,8 @@ pub struct Trajectory<const N: usize> {
     integrator: IntegratorKind,
     stats: IntegratorStats,
     samples: Vec<Sample<N>>,
+    work: Work,
+    stop_hits: Vec<StopHit>,
 }
 
 impl<const N: usize> Trajectory<N> {
@@ -83,6 +100,8 @@ impl<const N: usize> Trajectory<N> {
             integrator,
             stats: IntegratorStats::default(),
             samples: Vec::with_capacity(capacity),
+            work: Work::default(),
+            stop_hits: Vec::new(),
         }
     }
 
@@ -107,6 +126,26 @@ impl<const N: usize> Trajectory<N> {
     /// Sets the integrator statistics.
     pub fn set_stats(&mut self, stats: IntegratorStats) {
         self.stats = stats;
+    }
+
+    /// Sets the energy exchanged over the run.
+    pub fn set_work(&mut self, work: Work) {
+        self.work = work;
+    }
+
+    /// The energy exchanged over the run, as the integrator integrated it.
+    pub fn work(&self) -> Work {
+        self.work
+    }
+
+    /// Records a joint-stop impact.
+    pub fn push_stop_hit(&mut self, hit: StopHit) {
+        self.stop_hits.push(hit);
+    }
+
+    /// The joint-stop impacts of the run, in time order.
+    pub fn stop_hits(&self) -> &[StopHit] {
+        &self.stop_hits
     }
 
     /// The samples, in time order.

@@ -5,6 +5,7 @@ use thiserror::Error;
 
 use super::IntegratorKind;
 use crate::forward::FrictionModel;
+use crate::stops::JointStops;
 
 /// Bounds beyond which a run counts as blown up (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,6 +68,8 @@ pub struct SimConfig<const N: usize> {
     pub max_factor: f64,
     /// Blow-up detection.
     pub limits: BlowUpLimits,
+    /// Joint stops the run keeps every joint within (see [`crate::stops`]). Default none.
+    pub stops: JointStops<N>,
 }
 
 impl<const N: usize> Default for SimConfig<N> {
@@ -87,6 +90,7 @@ impl<const N: usize> Default for SimConfig<N> {
             min_factor: 0.2,
             max_factor: 10.0,
             limits: BlowUpLimits::default(),
+            stops: JointStops::none(),
         }
     }
 }
@@ -119,6 +123,29 @@ pub enum ConfigError {
         duration: f64,
         /// The step.
         dt: f64,
+    },
+    /// A joint's stops are not a range: NaN, `lower >= upper`, or an infinite stop on the
+    /// wrong side.
+    #[error("joint {joint}: stops [{lower}, {upper}] are not a range (lower < upper)")]
+    BadStops {
+        /// The joint (1-based).
+        joint: usize,
+        /// Its lower stop.
+        lower: f64,
+        /// Its upper stop.
+        upper: f64,
+    },
+    /// A joint starts outside its stops.
+    #[error("joint {joint} starts at {value}, outside its stops [{lower}, {upper}]")]
+    OutsideStops {
+        /// The joint (1-based).
+        joint: usize,
+        /// Its initial position.
+        value: f64,
+        /// Its lower stop.
+        lower: f64,
+        /// Its upper stop.
+        upper: f64,
     },
     /// The run would need too much memory.
     #[error(
@@ -153,7 +180,8 @@ impl<const N: usize> SimConfig<N> {
     }
 
     /// These settings for an arm of `M` joints, starting at `q0`, `qd0`: a configuration made
-    /// before the joint count is known (a `SimConfig<0>`, say) for the arm at hand.
+    /// before the joint count is known (a `SimConfig<0>`, say) for the arm at hand. Joint
+    /// stops are per joint: the result has none (set [`SimConfig::stops`] for `M` joints).
     pub fn with_initial_state<const M: usize>(
         &self,
         q0: SVector<f64, M>,
@@ -175,6 +203,7 @@ impl<const N: usize> SimConfig<N> {
             min_factor: self.min_factor,
             max_factor: self.max_factor,
             limits: self.limits,
+            stops: JointStops::none(),
         }
     }
 
@@ -207,6 +236,33 @@ impl<const N: usize> SimConfig<N> {
         }
         for v in self.qd0.iter() {
             finite("qd0", *v)?;
+        }
+        let stops = &self.stops;
+        for i in 0..N {
+            let (lo, hi) = (stops.lower[i], stops.upper[i]);
+            if lo.is_nan() || hi.is_nan() || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
+                return Err(ConfigError::BadStops {
+                    joint: i + 1,
+                    lower: lo,
+                    upper: hi,
+                });
+            }
+            if lo >= hi {
+                return Err(ConfigError::BadStops {
+                    joint: i + 1,
+                    lower: lo,
+                    upper: hi,
+                });
+            }
+            let q = self.q0[i];
+            if q < lo || q > hi {
+                return Err(ConfigError::OutsideStops {
+                    joint: i + 1,
+                    value: q,
+                    lower: lo,
+                    upper: hi,
+                });
+            }
         }
         if let FrictionModel::Smooth { velocity_scale } = self.friction {
             finite("friction velocity_scale", velocity_scale)?;

@@ -5,7 +5,8 @@
 use nalgebra::SVector;
 
 use super::stick_slip::{crossing_estimate, first_crossing, settle_slow};
-use super::{Run, SimConfig, SimError, State, StepError, System};
+use super::stop_events::{self, dense_contact};
+use super::{Power, Run, SimConfig, SimError, State, StepError, System};
 use crate::dynamics::Dynamics;
 use crate::forward::{DynamicsError, FrictionModel};
 use crate::input::TorqueInput;
@@ -58,6 +59,8 @@ pub(super) struct DpStep<const N: usize> {
     /// The stage derivatives `k1..k7` (`k7` is the derivative at `end_state`: FSAL); the
     /// dense output needs them.
     stages: [State<N>; 7],
+    /// The power at each stage (`p7` at `end_state`).
+    powers: [Power; 7],
     /// The fifth-order minus the fourth-order solution, the local error estimate.
     error: State<N>,
 }
@@ -74,53 +77,57 @@ fn weighted_sum<const N: usize>(y: &State<N>, h: f64, terms: &[(f64, &State<N>)]
     out
 }
 
-/// The derivative `(qd, qdd)` of the state `y = (q, qd)` at time `t`.
+/// The derivative `(qd, qdd)` of the state `y = (q, qd)` at time `t`, and the power there.
 #[inline]
 fn state_derivative<const N: usize, D, I>(
     system: &System<'_, N, D, I>,
     t: f64,
     y: &State<N>,
-) -> Result<State<N>, StepError>
+) -> Result<(State<N>, Power), StepError>
 where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    Ok((y.1, system.accel(t, &y.0, &y.1)?))
+    let (qdd, power) = system.accel_power(t, &y.0, &y.1)?;
+    Ok(((y.1, qdd), power))
 }
+
+/// The fifth-order weights of the stages (`b7 = 0`), for the power integrated over a step.
+const B: [f64; 7] = [A71, 0.0, A73, A74, A75, A76, 0.0];
 
 pub(super) fn dp_stages<const N: usize, D, I>(
     system: &System<'_, N, D, I>,
     t: f64,
     y: &State<N>,
-    k1: &State<N>,
+    (k1, p1): (&State<N>, Power),
     h: f64,
 ) -> Result<DpStep<N>, StepError>
 where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    let k2 = state_derivative(system, t + C2 * h, &weighted_sum(y, h, &[(A21, k1)]))?;
-    let k3 = state_derivative(
+    let (k2, p2) = state_derivative(system, t + C2 * h, &weighted_sum(y, h, &[(A21, k1)]))?;
+    let (k3, p3) = state_derivative(
         system,
         t + C3 * h,
         &weighted_sum(y, h, &[(A31, k1), (A32, &k2)]),
     )?;
     let y4 = weighted_sum(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]);
-    let k4 = state_derivative(system, t + C4 * h, &y4)?;
+    let (k4, p4) = state_derivative(system, t + C4 * h, &y4)?;
     let y5 = weighted_sum(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]);
-    let k5 = state_derivative(system, t + C5 * h, &y5)?;
+    let (k5, p5) = state_derivative(system, t + C5 * h, &y5)?;
     let y6 = weighted_sum(
         y,
         h,
         &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
     );
-    let k6 = state_derivative(system, t + h, &y6)?;
+    let (k6, p6) = state_derivative(system, t + h, &y6)?;
     let y_new = weighted_sum(
         y,
         h,
         &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
     );
-    let k7 = state_derivative(system, t + h, &y_new)?;
+    let (k7, p7) = state_derivative(system, t + h, &y_new)?;
     let zero = (SVector::zeros(), SVector::zeros());
     let error = weighted_sum(
         &zero,
@@ -137,8 +144,46 @@ where
     Ok(DpStep {
         end_state: y_new,
         stages: [*k1, k2, k3, k4, k5, k6, k7],
+        powers: [p1, p2, p3, p4, p5, p6, p7],
         error,
     })
+}
+
+impl<const N: usize> DpStep<N> {
+    /// The power integrated over the whole step with the fifth-order weights.
+    fn work(&self, h: f64) -> Power {
+        let mut w = (0.0, 0.0);
+        for (b, p) in B.iter().zip(&self.powers) {
+            w.0 += b * p.0;
+            w.1 += b * p.1;
+        }
+        (w.0 * h, w.1 * h)
+    }
+}
+
+/// The power integrated over the first fraction `theta` of a step (one cut at an event) on
+/// its dense output, by 3-point Gauss-Legendre (exact for polynomials of degree 5).
+fn partial_work<const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    dense: &Dense<N>,
+    (t, h): (f64, f64),
+    theta: f64,
+) -> Result<Power, StepError>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    let r = 0.5 * (0.6_f64).sqrt();
+    let mut w = (0.0, 0.0);
+    for (x, weight) in [(0.5 - r, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + r, 5.0 / 18.0)] {
+        let th = theta * x;
+        let (q, qd) = dense.at(th);
+        let p = system.power_at(t + th * h, &q, &qd)?;
+        w.0 += weight * p.0;
+        w.1 += weight * p.1;
+    }
+    let len = theta * h;
+    Ok((w.0 * len, w.1 * len))
 }
 
 /// Hairer's RMS error norm over the `2 dof` components of the joints in use (a padded
@@ -225,7 +270,7 @@ where
     };
     let h0 = h0.min(config.duration);
     let y1 = weighted_sum(y0, h0, &[(1.0, f0)]);
-    let f1 = state_derivative(system, h0, &y1)?;
+    let (f1, _) = state_derivative(system, h0, &y1)?;
     let diff = weighted_sum(&zero, 1.0 / h0, &[(1.0, &f1), (-1.0, f0)]);
     let d2 = error_norm(&diff, y0, y0, tols, dof);
     let h1 = if d1.max(d2) <= 1e-15 {
@@ -239,6 +284,7 @@ where
 pub(super) fn run_adaptive<const N: usize, D, I>(
     system: &System<'_, N, D, I>,
     config: &SimConfig<N>,
+    start: State<N>,
     n: usize,
     mut run: Run<N>,
 ) -> Result<Trajectory<N>, SimError<N>>
@@ -249,9 +295,9 @@ where
     let arm = system.arm;
     let dt = config.dt;
     let t_end = n as f64 * dt;
-    let mut y = (config.q0, config.qd0);
+    let mut y = start;
     let e0 = (arm.kinetic_energy(&y.0, &y.1), arm.potential_energy(&y.0));
-    let a0 = match run.record(system, 0.0, &y, e0) {
+    let (a0, mut p1) = match run.record(system, 0.0, &y, e0) {
         Ok(a) => a,
         Err(e) => return Err(run.failed(0.0, 0, e)),
     };
@@ -271,6 +317,7 @@ where
     let mut last_rejected = false;
     let mut steps = 0_usize;
     let stick_slip = system.friction == FrictionModel::StickSlip;
+    let stops = system.stops.is_active().then_some(&system.stops);
     let (_, coulomb) = arm.friction_coefficients();
     while next <= n {
         if steps >= config.max_steps {
@@ -293,7 +340,7 @@ where
         }
         let t_new = if last { t_end } else { t + h };
         run.stats.function_evaluations += 6;
-        let trial = match dp_stages(system, t, &y, &k1, h) {
+        let trial = match dp_stages(system, t, &y, (&k1, p1), h) {
             Ok(s) => Some(s),
             // A trial step that overflows is rejected and retried smaller.
             Err(StepError::Dynamics(DynamicsError::NonFinite { .. })) => None,
@@ -338,23 +385,48 @@ where
         if let Err(reason) = run.guard.check(arm, &s.end_state.0, &s.end_state.1) {
             return Err(run.blow_up(t_new, next, reason));
         }
-        // Only steps that contain a sample (or may hold a stick-slip event) need the dense
-        // output coefficients.
-        let dense = (stick_slip || next as f64 * dt <= t_new).then(|| Dense::new(&y, &s, h));
-        // The step's end, or the first zero crossing of a sliding joint's velocity in it:
-        // there the joint's velocity is exactly zero and the step ends (an event).
+        // Only steps that contain a sample (or may hold an event) need the dense output.
+        let events = stick_slip || stops.is_some();
+        let dense = (events || next as f64 * dt <= t_new).then(|| Dense::new(&y, &s, h));
+        // The step's end, or the first event in it: a zero crossing of a sliding joint's
+        // velocity (the joint's velocity is exactly zero there) or a contact with a joint
+        // stop (an impact there); the step ends at it and the integration restarts.
         let mut end = (t_new, s.end_state, false);
-        if let Some((theta, i)) = dense
+        let friction_event = dense
             .as_ref()
             .filter(|_| stick_slip)
-            .and_then(|d| first_crossing(&coulomb, &y, &s.end_state, d, config.atol))
-        {
-            let (te, mut ye) = match &dense {
-                Some(d) if theta < 1.0 => (t + theta * h, d.at(theta)),
-                _ => (t_new, s.end_state),
-            };
-            ye.1[i] = 0.0;
-            end = (te, ye, true);
+            .and_then(|d| first_crossing(&coulomb, &y, &s.end_state, d, config.atol));
+        let stop_event = stops.zip(dense.as_ref()).and_then(|(st, d)| dense_contact(st, d));
+        let at = |theta: f64| match &dense {
+            Some(d) if theta < 1.0 => (t + theta * h, d.at(theta)),
+            _ => (t_new, s.end_state),
+        };
+        let mut cut = None;
+        match (friction_event, stop_event) {
+            (Some((tf, i)), stop) if stop.as_ref().is_none_or(|(ts, _)| tf < *ts) => {
+                let (te, mut ye) = at(tf);
+                ye.1[i] = 0.0;
+                end = (te, ye, true);
+                cut = Some(tf);
+            }
+            (_, Some((ts, joints))) => {
+                let (te, ye) = at(ts);
+                match stop_events::hit(system, &mut run, te, &ye, &joints) {
+                    Ok(after) => end = (te, after, true),
+                    Err(e) => return Err(run.failed(te, next, e)),
+                }
+                cut = Some(ts);
+            }
+            _ => {}
+        }
+        // The power over the part of the step taken.
+        let work = match (cut, &dense) {
+            (Some(theta), Some(d)) if theta < 1.0 => partial_work(system, d, (t, h), theta),
+            _ => Ok(s.work(h)),
+        };
+        match work {
+            Ok(w) => run.add_work(1.0, w),
+            Err(e) => return Err(run.failed(t, next, e)),
         }
         // A sliding joint barely moving that would stick lands at rest too: the step size
         // need not resolve each of its tiny zero crossings.
@@ -388,14 +460,14 @@ where
         }
         t = end.0;
         y = end.1;
-        k1 = if end.2 {
+        (k1, p1) = if end.2 {
             run.stats.function_evaluations += 1;
             match state_derivative(system, t, &y) {
                 Ok(k) => k,
                 Err(e) => return Err(run.failed(t, next, e)),
             }
         } else {
-            s.stages[6]
+            (s.stages[6], s.powers[6])
         };
         let grow = if err == 0.0 {
             config.max_factor

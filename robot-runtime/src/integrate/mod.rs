@@ -88,13 +88,15 @@ mod dopri;
 mod error;
 mod fixed;
 mod stick_slip;
+mod stop_events;
 
 use nalgebra::SVector;
 
 use crate::dynamics::Dynamics;
-use crate::forward::{DynamicsError, forward_dynamics_with};
+use crate::forward::{DynamicsError, constrained_accelerations, forward_dynamics_with};
 use crate::input::{InputError, TorqueInput};
-use crate::trajectory::{IntegratorStats, Sample, Trajectory};
+use crate::stops::JointStops;
+use crate::trajectory::{IntegratorStats, Sample, Trajectory, Work};
 
 pub use crate::forward::FrictionModel;
 pub use crate::scheme::{IntegratorKind, UnknownIntegrator};
@@ -103,7 +105,8 @@ pub use error::{BlowUpReason, SimError, StepError};
 pub use fixed::{lecture_euler_step, rk4_step, step};
 pub use stick_slip::STICK_BAND;
 
-/// The right-hand side of a run: an arm, its torque input and the friction law.
+/// The right-hand side of a run: an arm, its torque input, the friction law and the joint
+/// stops.
 #[derive(Debug)]
 pub struct System<'a, const N: usize, D: ?Sized, I: ?Sized> {
     /// The arm.
@@ -112,6 +115,12 @@ pub struct System<'a, const N: usize, D: ?Sized, I: ?Sized> {
     pub input: &'a I,
     /// The friction law.
     pub friction: FrictionModel,
+    /// The joint stops (none by default).
+    pub stops: JointStops<N>,
+    /// Whether any joint has a stop (checked once, not per evaluation).
+    stops_active: bool,
+    /// The arm's friction coefficients `(b, c)`: parameters only, read once.
+    coefficients: (SVector<f64, N>, SVector<f64, N>),
 }
 
 impl<const N: usize, D: ?Sized, I: ?Sized> Clone for System<'_, N, D, I> {
@@ -122,21 +131,35 @@ impl<const N: usize, D: ?Sized, I: ?Sized> Clone for System<'_, N, D, I> {
 
 impl<const N: usize, D: ?Sized, I: ?Sized> Copy for System<'_, N, D, I> {}
 
+/// The power flowing into the arm at one state: `(tau . qd, F(qd) . qd)`, W.
+pub(crate) type Power = (f64, f64);
+
 impl<'a, const N: usize, D, I> System<'a, N, D, I>
 where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    /// Bundles the parts.
+    /// Bundles the parts (no joint stops).
     pub fn new(arm: &'a D, input: &'a I, friction: FrictionModel) -> Self {
         System {
             arm,
             input,
             friction,
+            stops: JointStops::none(),
+            stops_active: false,
+            coefficients: arm.friction_coefficients(),
         }
     }
 
-    /// `(tau, qdd)` at time `t` and state `(q, qd)`: the torque law, then forward dynamics.
+    /// The same system with joint stops.
+    pub fn with_stops(mut self, stops: JointStops<N>) -> Self {
+        self.stops = stops;
+        self.stops_active = stops.is_active();
+        self
+    }
+
+    /// `(tau, qdd)` at time `t` and state `(q, qd)`: the torque law, then forward dynamics
+    /// (with the joints resting on a stop held there while it pushes).
     #[inline]
     pub fn evaluate(
         &self,
@@ -153,8 +176,45 @@ where
             }
             .into());
         }
-        let qdd = forward_dynamics_with(self.arm, q, qd, &tau, self.friction)?;
+        let qdd = if self.stops_active
+            && (0..N).any(|i| self.stops.resting(i, q[i], qd[i]).is_some())
+        {
+            constrained_accelerations(self.arm, q, qd, &tau, self.friction, &self.stops)?.0
+        } else {
+            forward_dynamics_with(self.arm, q, qd, &tau, self.friction)?
+        };
         Ok((tau, qdd))
+    }
+
+    /// The power of the torques `tau` and of friction at velocities `qd` (held joints are at
+    /// rest: neither does work on them).
+    #[inline]
+    pub(crate) fn power(&self, tau: &SVector<f64, N>, qd: &SVector<f64, N>) -> Power {
+        let (b, c) = &self.coefficients;
+        let (mut input, mut friction) = (0.0, 0.0);
+        for i in 0..N {
+            let v = qd[i];
+            input += tau[i] * v;
+            friction += match self.friction {
+                FrictionModel::Smooth { velocity_scale } => {
+                    (b[i] * v + c[i] * (v / velocity_scale).tanh()) * v
+                }
+                FrictionModel::Exact | FrictionModel::StickSlip => b[i] * v * v + c[i] * v.abs(),
+            };
+        }
+        (input, friction)
+    }
+
+    /// The power at `(t, q, qd)` without forward dynamics (only the torque law).
+    #[inline]
+    pub(crate) fn power_at(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<Power, StepError> {
+        let tau = self.input.torque(t, q, qd)?;
+        Ok(self.power(&tau, qd))
     }
 
     #[inline]
@@ -165,6 +225,18 @@ where
         qd: &SVector<f64, N>,
     ) -> Result<SVector<f64, N>, StepError> {
         self.evaluate(t, q, qd).map(|(_, qdd)| qdd)
+    }
+
+    /// The accelerations and the power at `(t, q, qd)`.
+    #[inline]
+    fn accel_power(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, Power), StepError> {
+        let (tau, qdd) = self.evaluate(t, q, qd)?;
+        Ok((qdd, self.power(&tau, qd)))
     }
 }
 
@@ -243,7 +315,7 @@ where
 {
     config.validate()?;
     let n = config.steps();
-    let system = System::new(arm, input, config.friction);
+    let system = System::new(arm, input, config.friction).with_stops(config.stops);
     let mut run = Run {
         trajectory: Trajectory::with_capacity(
             arm.model_name(),
@@ -257,6 +329,7 @@ where
             limits: config.limits,
             energy_bound: f64::INFINITY,
         },
+        work: Work::default(),
     };
     let (q0, qd0) = (config.q0, config.qd0);
     let (k0, p0) = (arm.kinetic_energy(&q0, &qd0), arm.potential_energy(&q0));
@@ -267,10 +340,14 @@ where
     if let Err(reason) = run.guard.check(arm, &q0, &qd0) {
         return Err(run.blow_up(0.0, 0, reason));
     }
+    let start = match stop_events::initial(&system, &mut run, &(q0, qd0)) {
+        Ok(s) => s,
+        Err(e) => return Err(run.failed(0.0, 0, e)),
+    };
     if config.integrator.is_adaptive() {
-        dopri::run_adaptive(&system, config, n, run)
+        dopri::run_adaptive(&system, config, start, n, run)
     } else {
-        fixed::run_fixed(&system, config, n, run)
+        fixed::run_fixed(&system, config, start, n, run)
     }
 }
 
@@ -279,12 +356,22 @@ struct Run<const N: usize> {
     trajectory: Trajectory<N>,
     stats: IntegratorStats,
     guard: Guard,
+    /// The energy exchanged so far.
+    work: Work,
 }
 
 impl<const N: usize> Run<N> {
     fn finish(mut self) -> Trajectory<N> {
         self.trajectory.set_stats(self.stats);
+        self.trajectory.set_work(self.work);
         self.trajectory
+    }
+
+    /// Adds `h` times a weighted power to the work.
+    #[inline]
+    fn add_work(&mut self, h: f64, (input, friction): Power) {
+        self.work.input += h * input;
+        self.work.friction += h * friction;
     }
 
     fn blow_up(self, t: f64, step: usize, reason: BlowUpReason) -> SimError<N> {
@@ -317,7 +404,8 @@ impl<const N: usize> Run<N> {
         }
     }
 
-    /// Evaluates and records the sample `i` at `(t, q, qd)` with known energies; returns qdd.
+    /// Evaluates and records the sample `i` at `(t, q, qd)` with known energies; returns qdd
+    /// and the power there.
     #[inline]
     fn record<D, I>(
         &mut self,
@@ -325,7 +413,7 @@ impl<const N: usize> Run<N> {
         t: f64,
         state: &State<N>,
         energies: (f64, f64),
-    ) -> Result<SVector<f64, N>, StepError>
+    ) -> Result<(SVector<f64, N>, Power), StepError>
     where
         D: Dynamics<N> + ?Sized,
         I: TorqueInput<N> + ?Sized,
@@ -341,6 +429,6 @@ impl<const N: usize> Run<N> {
             kinetic_energy: energies.0,
             potential_energy: energies.1,
         });
-        Ok(qdd)
+        Ok((qdd, system.power(&tau, &state.1)))
     }
 }
