@@ -225,6 +225,19 @@ pub fn constrained_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
     friction: FrictionModel,
     stops: &JointStops<N>,
 ) -> Result<(SVector<f64, N>, [Hold; N]), DynamicsError> {
+    held_accelerations(arm, (q, qd, tau), friction, stops, true)
+}
+
+/// [`constrained_accelerations`], with the stops' holds kept whatever they come to when
+/// `release_stops` is false (inside an adaptive step, whose stages must agree on which
+/// joints rest on a stop: a release there is an event of its own).
+pub(crate) fn held_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    (q, qd, tau): (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
+    friction: FrictionModel,
+    stops: &JointStops<N>,
+    release_stops: bool,
+) -> Result<(SVector<f64, N>, [Hold; N]), DynamicsError> {
     let (b, c) = arm.friction_coefficients();
     let stick_slip = friction == FrictionModel::StickSlip;
     let mut hold = [Hold::Free; N];
@@ -250,6 +263,10 @@ pub fn constrained_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
     };
     // Direction of the Coulomb torque of a released joint at rest (stick-slip only).
     let mut push = [0.0_f64; N];
+    // Stops put back after a release because the solution pushed the joint into them: they
+    // stay held (each joint is released at most once and put back at most once: the loop
+    // ends).
+    let mut pinned = [false; N];
     loop {
         let mut held = terms;
         for i in 0..N {
@@ -277,15 +294,23 @@ pub fn constrained_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
         // The holding torques: what the constraint must supply on the held rows.
         let inertial = terms.mass_matrix * qdd;
         let mut worst: Option<(usize, f64, f64)> = None;
-        for i in (0..N).filter(|&i| hold[i] != Hold::Free) {
+        let candidate = |i: usize| match hold[i] {
+            Hold::Free => false,
+            Hold::Stuck => true,
+            Hold::Stop(_) => release_stops && !pinned[i],
+        };
+        for i in (0..N).filter(|&i| candidate(i)) {
             let h = load[i] - inertial[i];
             let cap = if stick_slip { c[i] } else { 0.0 };
+            // A stop lets go only of a pull beyond rounding: a hold at zero (a joint resting
+            // on its stop with nothing on it) is no reason to leave and come straight back.
+            let noise = 1e-10 * (load[i].abs() + inertial[i].abs());
             // How far beyond its bound the hold is, relative to the bound (an infinite
             // ratio, ordered by the torque, where the bound is 0).
             let beyond = |excess: f64| {
                 if cap > 0.0 {
                     1.0 + excess / cap
-                } else if excess > 0.0 {
+                } else if excess > noise {
                     f64::INFINITY
                 } else {
                     0.0
@@ -302,10 +327,25 @@ pub fn constrained_accelerations<const N: usize, D: Dynamics<N> + ?Sized>(
                 worst = Some((i, over, h));
             }
         }
-        match worst {
-            Some((i, _, h)) => {
-                hold[i] = Hold::Free;
-                push[i] = h.signum();
+        if let Some((i, _, h)) = worst {
+            hold[i] = Hold::Free;
+            push[i] = h.signum();
+            continue;
+        }
+        // A released stop whose joint the others' release turned back into it holds again.
+        let back = (0..N).find(|&i| {
+            !pinned[i]
+                && hold[i] == Hold::Free
+                && match stops.resting(i, q[i], qd[i]) {
+                    Some(StopSide::Lower) => qdd[i] < 0.0,
+                    Some(StopSide::Upper) => qdd[i] > 0.0,
+                    None => false,
+                }
+        });
+        match back {
+            Some(i) => {
+                hold[i] = stops.resting(i, q[i], qd[i]).map_or(Hold::Free, Hold::Stop);
+                pinned[i] = true;
             }
             None => return Ok((qdd, hold)),
         }

@@ -175,9 +175,12 @@ pub fn impact<const N: usize, D: Dynamics<N> + ?Sized>(
         let b = DVector::from_fn(k, |r, _| -qd[set[r].0]);
         let p = match a.clone().cholesky() {
             Some(c) => c.solve(&b),
-            None => a.lu().solve(&b).ok_or_else(|| DynamicsError::NotPositiveDefinite {
-                q: q.iter().copied().collect(),
-            })?,
+            None => a
+                .lu()
+                .solve(&b)
+                .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+                    q: q.iter().copied().collect(),
+                })?,
         };
         // A stop pushes: an impulse of the wrong sign means that joint separates.
         let worst = (0..k)
@@ -230,11 +233,7 @@ mod tests {
         fn other_effects(&self, _: &SVector<f64, 2>, _: &SVector<f64, 2>) -> SVector<f64, 2> {
             SVector::zeros()
         }
-        fn coriolis_matrix(
-            &self,
-            _: &SVector<f64, 2>,
-            _: &SVector<f64, 2>,
-        ) -> SMatrix<f64, 2, 2> {
+        fn coriolis_matrix(&self, _: &SVector<f64, 2>, _: &SVector<f64, 2>) -> SMatrix<f64, 2, 2> {
             SMatrix::zeros()
         }
         fn gravity(&self, _: &SVector<f64, 2>) -> SVector<f64, 2> {

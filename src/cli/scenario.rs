@@ -13,8 +13,8 @@
 //! set = { g = 0 }              # parameter overrides
 //! ```
 //!
-//! Also `friction = "exact" | "stick-slip" | "smooth"`, `friction_scale`, `rtol`, `atol`, `every` and
-//! `rest_tol`, as the flags of the same names. Unknown keys are errors; every error names
+//! Also `friction = "exact" | "stick-slip" | "smooth"`, `friction_scale`, `rtol`, `atol`, `every`,
+//! `rest_tol` and `limits = "stop" | "report"`, as the flags of the same names. Unknown keys are errors; every error names
 //! the file, line and column.
 //!
 //! `robot-sim track` reads the same files plus its own keys (`simulate` refuses them):
@@ -85,6 +85,8 @@ pub struct Scenario {
     pub every: Option<Located<usize>>,
     /// Speed below which the arm counts as at rest.
     pub rest_tol: Option<Located<f64>>,
+    /// What the joints' position limits are: `stop` or `report`.
+    pub limits: Option<Located<String>>,
     /// `track`: start of the move.
     pub from: Option<Located<Vec<f64>>>,
     /// `track`: target of the move.
@@ -198,6 +200,7 @@ struct Raw {
     atol: Option<Spanned<Num>>,
     every: Option<Spanned<usize>>,
     rest_tol: Option<Spanned<Num>>,
+    limits: Option<Spanned<String>>,
     from: Option<Spanned<Vec<Spanned<Num>>>>,
     to: Option<Spanned<Vec<Spanned<Num>>>>,
     via: Option<Vec<Spanned<Vec<Spanned<Num>>>>>,
@@ -311,6 +314,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scenario, CliError> {
             value: *s.get_ref(),
         }),
         rest_tol: num(raw.rest_tol, "rest_tol")?,
+        limits: string(raw.limits, "limits"),
         from: list(raw.from, "from")?,
         to: list(raw.to, "to")?,
         via,

@@ -18,6 +18,17 @@ pub struct Target {
     pub model_file: String,
     /// The compiled-in model to use, or `None` to derive the equations at run time.
     pub compiled: Option<&'static Builtin>,
+    /// The built-in model this is (by name, or a file of the same text), whether or not its
+    /// compiled code runs.
+    pub builtin: Option<&'static Builtin>,
+}
+
+impl Target {
+    /// Whether this is the lecture's arm (models/planar_2r.toml, any parameters): the runs
+    /// of the lecture are made with its scheme.
+    pub fn is_lecture_arm(&self) -> bool {
+        self.builtin.is_some_and(|b| b.name == Planar2R::NAME)
+    }
 }
 
 /// The arm of `MODEL` (else the scenario's, else planar_2r; `tip`: `--tip`), derived at run
@@ -30,8 +41,8 @@ pub fn target(
     set: &[String],
     scen: &Scenario,
 ) -> Result<Target, CliError> {
-    let (mut model, model_file, compiled) = resolve_model(model, tip, scen)?;
-    let compiled = compiled.filter(|_| !derive_at_runtime);
+    let (mut model, model_file, builtin) = resolve_model(model, tip, scen)?;
+    let compiled = builtin.filter(|_| !derive_at_runtime);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {
         return Err(CliError::input(format!(
@@ -55,6 +66,7 @@ pub fn target(
         model,
         model_file,
         compiled,
+        builtin,
     })
 }
 

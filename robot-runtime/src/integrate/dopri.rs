@@ -92,6 +92,24 @@ where
     Ok(((y.1, qdd), power))
 }
 
+/// [`state_derivative`] at a stage inside a step: a joint resting on a stop at the step's
+/// start stays on it through every stage (its release, if the torque holding it turns
+/// within the step, is an event located afterwards), so that the stages agree and no
+/// weighted sum of them pushes the joint into its stop.
+#[inline]
+fn stage_derivative<const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    t: f64,
+    y: &State<N>,
+) -> Result<(State<N>, Power), StepError>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    let (qdd, power) = system.accel_power_with(t, &y.0, &y.1, false)?;
+    Ok(((y.1, qdd), power))
+}
+
 /// The fifth-order weights of the stages (`b7 = 0`), for the power integrated over a step.
 const B: [f64; 7] = [A71, 0.0, A73, A74, A75, A76, 0.0];
 
@@ -106,28 +124,28 @@ where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    let (k2, p2) = state_derivative(system, t + C2 * h, &weighted_sum(y, h, &[(A21, k1)]))?;
-    let (k3, p3) = state_derivative(
+    let (k2, p2) = stage_derivative(system, t + C2 * h, &weighted_sum(y, h, &[(A21, k1)]))?;
+    let (k3, p3) = stage_derivative(
         system,
         t + C3 * h,
         &weighted_sum(y, h, &[(A31, k1), (A32, &k2)]),
     )?;
     let y4 = weighted_sum(y, h, &[(A41, k1), (A42, &k2), (A43, &k3)]);
-    let (k4, p4) = state_derivative(system, t + C4 * h, &y4)?;
+    let (k4, p4) = stage_derivative(system, t + C4 * h, &y4)?;
     let y5 = weighted_sum(y, h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]);
-    let (k5, p5) = state_derivative(system, t + C5 * h, &y5)?;
+    let (k5, p5) = stage_derivative(system, t + C5 * h, &y5)?;
     let y6 = weighted_sum(
         y,
         h,
         &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
     );
-    let (k6, p6) = state_derivative(system, t + h, &y6)?;
+    let (k6, p6) = stage_derivative(system, t + h, &y6)?;
     let y_new = weighted_sum(
         y,
         h,
         &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
     );
-    let (k7, p7) = state_derivative(system, t + h, &y_new)?;
+    let (k7, p7) = stage_derivative(system, t + h, &y_new)?;
     let zero = (SVector::zeros(), SVector::zeros());
     let error = weighted_sum(
         &zero,
@@ -175,7 +193,11 @@ where
 {
     let r = 0.5 * (0.6_f64).sqrt();
     let mut w = (0.0, 0.0);
-    for (x, weight) in [(0.5 - r, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.5 + r, 5.0 / 18.0)] {
+    for (x, weight) in [
+        (0.5 - r, 5.0 / 18.0),
+        (0.5, 8.0 / 18.0),
+        (0.5 + r, 5.0 / 18.0),
+    ] {
         let th = theta * x;
         let (q, qd) = dense.at(th);
         let p = system.power_at(t + th * h, &q, &qd)?;
@@ -245,6 +267,37 @@ impl<const N: usize> Dense<N> {
             polynomial(&c1.1, &c2.1, &c3.1, &c4.1, &c5.1),
         )
     }
+}
+
+/// Where in an accepted step a joint resting on a stop at its start would first leave it:
+/// `None` if none would at the step's end; else the fraction of the step, by bisection on
+/// the dense output (along which the resting joints stay exactly on their stops).
+fn release_within<const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    (t, h): (f64, f64),
+    dense: &Dense<N>,
+) -> Result<Option<f64>, StepError>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    let leaves = |theta: f64| {
+        let (q, qd) = dense.at(theta);
+        system.leaves_a_stop(t + theta * h, &q, &qd)
+    };
+    if !leaves(1.0)? {
+        return Ok(None);
+    }
+    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if leaves(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(hi))
 }
 
 /// Hairer's initial step guess (one extra evaluation).
@@ -396,12 +449,44 @@ where
             .as_ref()
             .filter(|_| stick_slip)
             .and_then(|d| first_crossing(&coulomb, &y, &s.end_state, d, config.atol));
-        let stop_event = stops.zip(dense.as_ref()).and_then(|(st, d)| dense_contact(st, d));
+        let stop_event = stops
+            .zip(dense.as_ref())
+            .and_then(|(st, d)| dense_contact(st, d));
+        // A joint that rested on a stop through the step and would leave it at the end:
+        // where the torque holding it turned (its stages kept it held, see
+        // `stage_derivative`).
+        let release = match dense
+            .as_ref()
+            .filter(|_| system.resting_on_stops(&y.0, &y.1))
+        {
+            Some(d) => match release_within(system, (t, h), d) {
+                Ok(r) => r,
+                Err(e) => return Err(run.failed(t, next, e)),
+            },
+            None => None,
+        };
         let at = |theta: f64| match &dense {
             Some(d) if theta < 1.0 => (t + theta * h, d.at(theta)),
             _ => (t_new, s.end_state),
         };
         let mut cut = None;
+        // The release, if it comes first, ends the step there (the restart releases it).
+        let first_other = [
+            friction_event.map(|x| x.0),
+            stop_event.as_ref().map(|x| x.0),
+        ]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+        let (friction_event, stop_event) = match release {
+            Some(theta) if theta < first_other => {
+                let (te, ye) = at(theta);
+                end = (te, ye, true);
+                cut = Some(theta);
+                (None, None)
+            }
+            _ => (friction_event, stop_event),
+        };
         match (friction_event, stop_event) {
             (Some((tf, i)), stop) if stop.as_ref().is_none_or(|(ts, _)| tf < *ts) => {
                 let (te, mut ye) = at(tf);

@@ -310,7 +310,8 @@ where
 {
     let (q, qd) = (&piece.state.0, &piece.state.1);
     if kind == IntegratorKind::Rk4 {
-        let (state, work) = rk4_with_work(system, piece.t, (q, qd), (&piece.accel, piece.power), h)?;
+        let (state, work) =
+            rk4_with_work(system, piece.t, (q, qd), (&piece.accel, piece.power), h)?;
         return Ok((state, work, 0.0));
     }
     let state = fixed_step_from(kind, system, piece.t, q, qd, &piece.accel, h)?;

@@ -93,7 +93,7 @@ mod stop_events;
 use nalgebra::SVector;
 
 use crate::dynamics::Dynamics;
-use crate::forward::{DynamicsError, constrained_accelerations, forward_dynamics_with};
+use crate::forward::{DynamicsError, Hold, forward_dynamics_with, held_accelerations};
 use crate::input::{InputError, TorqueInput};
 use crate::stops::JointStops;
 use crate::trajectory::{IntegratorStats, Sample, Trajectory, Work};
@@ -167,6 +167,19 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, SVector<f64, N>), StepError> {
+        self.evaluate_with(t, q, qd, true)
+    }
+
+    /// [`System::evaluate`]; with `release_stops` false a joint resting on a stop stays
+    /// held whatever the torque holding it comes to (see [`held_accelerations`]).
+    #[inline]
+    fn evaluate_with(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        release_stops: bool,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>), StepError> {
         let tau = self.input.torque(t, q, qd)?;
         if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
             return Err(InputError::NonFinite {
@@ -176,14 +189,32 @@ where
             }
             .into());
         }
-        let qdd = if self.stops_active
-            && (0..N).any(|i| self.stops.resting(i, q[i], qd[i]).is_some())
-        {
-            constrained_accelerations(self.arm, q, qd, &tau, self.friction, &self.stops)?.0
+        let qdd = if self.resting_on_stops(q, qd) {
+            let (stops, friction) = (&self.stops, self.friction);
+            held_accelerations(self.arm, (q, qd, &tau), friction, stops, release_stops)?.0
         } else {
             forward_dynamics_with(self.arm, q, qd, &tau, self.friction)?
         };
         Ok((tau, qdd))
+    }
+
+    /// Whether any joint rests on a stop at `(q, qd)`.
+    #[inline]
+    pub(crate) fn resting_on_stops(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> bool {
+        self.stops_active && (0..N).any(|i| self.stops.resting(i, q[i], qd[i]).is_some())
+    }
+
+    /// Whether a joint resting on a stop at `(t, q, qd)` would leave it there.
+    pub(crate) fn leaves_a_stop(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<bool, StepError> {
+        let tau = self.input.torque(t, q, qd)?;
+        let (_, hold) =
+            held_accelerations(self.arm, (q, qd, &tau), self.friction, &self.stops, true)?;
+        Ok((0..N).any(|i| self.stops.resting(i, q[i], qd[i]).is_some() && hold[i] == Hold::Free))
     }
 
     /// The power of the torques `tau` and of friction at velocities `qd` (held joints are at
@@ -235,7 +266,19 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, Power), StepError> {
-        let (tau, qdd) = self.evaluate(t, q, qd)?;
+        self.accel_power_with(t, q, qd, true)
+    }
+
+    /// [`System::accel_power`], the stops' holds kept unless `release_stops`.
+    #[inline]
+    fn accel_power_with(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        release_stops: bool,
+    ) -> Result<(SVector<f64, N>, Power), StepError> {
+        let (tau, qdd) = self.evaluate_with(t, q, qd, release_stops)?;
         Ok((qdd, self.power(&tau, qd)))
     }
 }

@@ -82,7 +82,10 @@ pub(super) fn dense_contact<const N: usize>(
 }
 
 /// Every joint beyond its stop at `q`.
-fn beyond_all<const N: usize>(stops: &JointStops<N>, q: &SVector<f64, N>) -> Vec<(usize, StopSide)> {
+fn beyond_all<const N: usize>(
+    stops: &JointStops<N>,
+    q: &SVector<f64, N>,
+) -> Vec<(usize, StopSide)> {
     (0..N)
         .filter_map(|i| stops.beyond(i, q[i]).map(|side| (i, side)))
         .collect()

@@ -136,8 +136,8 @@ impl From<IntegratorStats> for Stats {
     }
 }
 
-/// The energy over the run, J.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// The energy over the run, J, and what it says of the run's accuracy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Energy {
     /// Total energy at the start.
     pub initial: f64,
@@ -150,10 +150,23 @@ pub struct Energy {
     pub input_work: f64,
     /// Dissipated by friction (>= 0).
     pub friction_loss: f64,
-    /// What the change does not account for: `change - (input_work - friction_loss)`.
+    /// Taken by the impacts on joint stops (>= 0).
+    pub stop_loss: f64,
+    /// What the change does not account for, the integrator's error:
+    /// `change - (input_work - friction_loss - stop_loss)`.
     pub drift: f64,
     /// Largest `|E(t) - E(0)|`.
     pub max_abs_deviation: f64,
+    /// The energy the run moves around, that the drift is measured against: the largest of
+    /// the kinetic energy's peak, the potential energy's range, and each term of the balance.
+    pub scale: f64,
+    /// `|drift| / scale` (0 when nothing moves).
+    pub relative_drift: f64,
+    /// The `relative_drift` above which a run counts as inaccurate.
+    pub threshold: f64,
+    /// `"ok"`, or `"drift"` when `relative_drift` exceeds `threshold` (the run printed a
+    /// warning saying what to change).
+    pub verdict: &'static str,
 }
 
 /// Whether the arm came to rest: every joint within `tolerance` of its final position for
@@ -182,15 +195,35 @@ pub struct RestSince {
     pub max_abs_qd_since: f64,
 }
 
-/// The joint limits (reported, never enforced) and the run's violations of them.
+/// The joint limits, what the run did with them (`"stop"`: position limits are joint stops;
+/// `"report"`: only reported), the impacts on the stops and the limits left.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Limits {
+    /// `"stop"` or `"report"`.
+    pub mode: &'static str,
     /// Joints with any limit given.
     pub joints_with_limits: usize,
     /// Whether the run stayed within every limit.
     pub within: bool,
-    /// Each limit left, joint by joint.
+    /// Each limit left, joint by joint (under `"stop"` only speeds and efforts can be).
     pub violations: Vec<Violation>,
+    /// Every impact on a joint stop, in time order.
+    pub stop_hits: Vec<StopHitInfo>,
+}
+
+/// One impact on a joint stop.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StopHitInfo {
+    /// The joint's name.
+    pub joint: String,
+    /// `"lower"` or `"upper"`.
+    pub stop: &'static str,
+    /// Time of contact, s.
+    pub t: f64,
+    /// The joint's velocity into the stop just before, rad/s or m/s.
+    pub velocity: f64,
+    /// Kinetic energy the impact took, J.
+    pub energy_lost: f64,
 }
 
 /// Which limit a run left.

@@ -1,12 +1,11 @@
 //! What `simulate` says about a run besides its samples: the energy balance (work of the
-//! inputs, friction losses, the integrator's drift) and whether and where the arm came to
-//! rest.
+//! inputs, friction and joint-stop losses, the integrator's drift), whether the run was
+//! accurate, and whether and where the arm came to rest.
 
 use super::plan::Plan;
 use crate::cli::args::CliError;
-use robot_sim::models::Planar2R;
 use robot_sim::nalgebra::SVector;
-use robot_sim::{Dynamics, FrictionModel, IntegratorKind, Sample, Trajectory};
+use robot_sim::{Dynamics, IntegratorKind, Sample, Trajectory};
 
 /// How long the arm must stay in the rest band, up to the end, to count as at rest (a slow
 /// creep, like the lecture's step on joint 1 at about 0.01 rad/s, leaves it sooner).
@@ -25,6 +24,10 @@ pub(super) struct Analysis<const N: usize> {
     pub(super) balance: EnergyBalance,
     /// What the energy change does not account for: the integrator's error, J.
     pub(super) drift: f64,
+    /// The energy the run moves around, J (see [`energy_scale`]).
+    pub(super) scale: f64,
+    /// `|drift| / scale`.
+    pub(super) relative_drift: f64,
     /// Where the arm came to rest, if it did (and stays slow there).
     pub(super) rest: Option<Rest<N>>,
 }
@@ -32,7 +35,7 @@ pub(super) struct Analysis<const N: usize> {
 impl<const N: usize> Analysis<N> {
     /// The analysis of `traj`, a run of `arm` under `p`.
     pub(super) fn of<D: Dynamics<N>>(
-        arm: &D,
+        _arm: &D,
         traj: &Trajectory<N>,
         p: &Plan,
     ) -> Result<Self, CliError> {
@@ -47,8 +50,19 @@ impl<const N: usize> Analysis<N> {
             .map(|e| (e - e0).abs())
             .fold(0.0, f64::max);
         let change = last.total_energy() - e0;
-        let balance = energy_balance(arm, traj, p.config.friction);
-        let drift = change - (balance.input_work - balance.friction_loss);
+        let work = traj.work();
+        let balance = EnergyBalance {
+            input_work: work.input,
+            friction_loss: work.friction,
+            stop_loss: work.stops,
+        };
+        let drift = change - (balance.input_work - balance.friction_loss - balance.stop_loss);
+        let scale = energy_scale(traj, &balance);
+        let relative_drift = if scale > 0.0 {
+            drift.abs() / scale
+        } else {
+            0.0
+        };
         let rest = rest(traj, p.rest_tol).filter(|r| r.max_speed <= REST_SPEED);
         Ok(Analysis {
             last,
@@ -57,29 +71,79 @@ impl<const N: usize> Analysis<N> {
             change,
             balance,
             drift,
+            scale,
+            relative_drift,
             rest,
         })
     }
 
-    /// Warns of lecture-euler's drift on any arm but the lecture's own (which runs as the
-    /// lecture ran it).
+    /// Whether the run drifted: its energy balance is off by more than [`DRIFT_THRESHOLD`]
+    /// of the energy it moves around (and by more than rounding).
+    pub(super) fn drifted(&self) -> bool {
+        self.relative_drift > DRIFT_THRESHOLD && self.drift.abs() > DRIFT_FLOOR
+    }
+
+    /// One line when the run drifted, saying what to change: a warning, or for the lecture's
+    /// arm under the lecture's scheme a note (its drift is what the lecture shows).
     pub(super) fn warn_of_drift(&self, p: &Plan) {
-        if p.config.integrator != IntegratorKind::LectureEuler
-            || p.target.model.name == Planar2R::NAME
-        {
+        if !self.drifted() {
             return;
         }
-        let (balance, drift) = (&self.balance, self.drift);
-        let scale = balance.input_work.abs() + balance.friction_loss.abs() + self.max_dev;
-        if scale > 0.0 && drift.abs() > DRIFT_WARNING * scale {
+        let c = &p.config;
+        let how = format!(
+            "{:.4} J, {:.1}% of the energy the run moves ({:.4} J)",
+            self.drift,
+            100.0 * self.relative_drift,
+            self.scale
+        );
+        if c.integrator == IntegratorKind::LectureEuler && p.target.is_lecture_arm() {
             eprintln!(
-                "warning: the energy balance drifts by {drift:.4} J ({:.0}% of the energy \
-                 exchanged): lecture-euler is first order and not energy-consistent; \
-                 --integrator rk4 (or rk45) gives a physical run",
-                100.0 * drift.abs() / scale
+                "note: the energy balance drifts by {how}: lecture-euler, the lecture's scheme, \
+                 is first order and gains energy, as the lecture shows; --integrator rk45 gives \
+                 a physical run"
             );
+            return;
         }
+        let fix = if c.integrator.is_adaptive() {
+            format!(
+                "tighten rk45's tolerances (now --rtol {:e} --atol {:e}), e.g. --rtol {:e} --atol {:e}",
+                c.rtol,
+                c.atol,
+                c.rtol / 100.0,
+                c.atol / 100.0
+            )
+        } else {
+            format!(
+                "{} at dt = {} s is not accurate for this arm: --integrator rk45 (error \
+                 control; the default for it), or a smaller --dt",
+                c.integrator, c.dt
+            )
+        };
+        eprintln!("warning: the energy balance drifts by {how}: {fix}");
     }
+}
+
+/// The energy a run moves around, that its drift is measured against: the largest of the
+/// kinetic energy's peak, the potential energy's range, and each term of the balance. A run
+/// that does not move has none.
+fn energy_scale<const N: usize>(traj: &Trajectory<N>, b: &EnergyBalance) -> f64 {
+    let s = traj.samples();
+    let peak_t = s.iter().map(|x| x.kinetic_energy).fold(0.0, f64::max);
+    let (lo, hi) = s
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x.potential_energy), hi.max(x.potential_energy))
+        });
+    let p_range = if hi >= lo { hi - lo } else { 0.0 };
+    [
+        peak_t,
+        p_range,
+        b.input_work.abs(),
+        b.friction_loss.abs(),
+        b.stop_loss.abs(),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
 }
 
 /// Where the arm came to rest: from `since` on, every joint stays within `tol` of its final
@@ -114,33 +178,20 @@ fn rest<const N: usize>(traj: &Trajectory<N>, tol: f64) -> Option<Rest<N>> {
 /// lecture's Euler chatters at a few 1e-2 rad/s around a resting joint).
 const REST_SPEED: f64 = 0.1;
 
-/// lecture-euler's energy drift, as a fraction of the energy exchanged, that earns a warning.
-const DRIFT_WARNING: f64 = 0.05;
+/// The energy drift, as a fraction of the energy a run moves, above which the run counts
+/// as inaccurate and says so (rk45 at its default tolerances drifts by about 1e-6 of it on
+/// the shipped and example-robot-data arms; the lecture's Euler by 10 % and more).
+pub(super) const DRIFT_THRESHOLD: f64 = 0.01;
 
-/// Work done on the arm over a run, by the trapezoidal rule over the samples.
+/// A drift below this (J) is rounding, whatever the scale.
+const DRIFT_FLOOR: f64 = 1e-9;
+
+/// The energy exchanged over a run, as the integrator integrated it.
 pub(super) struct EnergyBalance {
     /// Work of the input torques, `integral tau . qd dt`, J.
     pub(super) input_work: f64,
     /// Energy dissipated by friction, `integral F(qd) . qd dt`, J (>= 0).
     pub(super) friction_loss: f64,
-}
-
-fn energy_balance<const N: usize, D: Dynamics<N>>(
-    arm: &D,
-    traj: &Trajectory<N>,
-    friction: FrictionModel,
-) -> EnergyBalance {
-    let power =
-        |x: &robot_sim::Sample<N>| (x.tau.dot(&x.qd), friction.friction(arm, &x.qd).dot(&x.qd));
-    let mut out = EnergyBalance {
-        input_work: 0.0,
-        friction_loss: 0.0,
-    };
-    for w in traj.samples().windows(2) {
-        let (a, b) = (power(&w[0]), power(&w[1]));
-        let h = 0.5 * (w[1].t - w[0].t);
-        out.input_work += h * (a.0 + b.0);
-        out.friction_loss += h * (a.1 + b.1);
-    }
-    out
+    /// Kinetic energy taken by the impacts on joint stops, J (>= 0).
+    pub(super) stop_loss: f64,
 }

@@ -27,7 +27,9 @@ pub struct SimulateArgs {
     /// Scenario file (TOML) holding the settings below; flags given too override it.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
-    /// Integrator: lecture-euler (the script's, default), euler, semi-implicit, rk4, rk45.
+    /// Integrator: lecture-euler (the script's; the default for the lecture's arm), euler,
+    /// semi-implicit, rk4, rk45 (adaptive Dormand-Prince with error control; the default for
+    /// every other model).
     #[arg(long, value_name = "NAME")]
     pub integrator: Option<String>,
     /// Time step (fixed-step schemes) and sample interval, s [default: 0.01].
@@ -42,7 +44,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "EXPR", allow_hyphen_values = true)]
     pub tau: Vec<String>,
     /// Initial joint positions, comma-separated, rad or m (e.g. `--q0 -0.5,1.2`)
-    /// [default: 0].
+    /// [default: 0, put into each joint's range under --limits stop].
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub q0: Option<String>,
     /// Initial joint velocities, comma-separated [default: 0].
@@ -54,6 +56,11 @@ pub struct SimulateArgs {
     /// Output directory, created if missing.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
+    /// The joints' position limits: `stop` (joint stops: at contact a plastic impact, then
+    /// the joint rests on the stop while pushed into it; the default when the model declares
+    /// position limits) or `report` (only reported when a run leaves them).
+    #[arg(long, value_name = "MODE")]
+    pub limits: Option<String>,
     /// Write only trajectory.csv and summary.json.
     #[arg(long)]
     pub no_plots: bool,

@@ -3,7 +3,8 @@
 
 use super::args::SimulateArgs;
 use crate::cli::args::CliError;
-use crate::cli::settings::{self, joint_values, num, positive};
+use crate::cli::limits::{self, Mode};
+use crate::cli::settings::{self, joint_values, num, pick, positive};
 use crate::cli::target::{Target, target};
 use robot_sim::animate::{self, View};
 use robot_sim::nalgebra::SVector;
@@ -28,6 +29,8 @@ pub(super) struct Plan {
     pub(super) config: SimConfig<0>,
     pub(super) q0: Vec<f64>,
     pub(super) qd0: Vec<f64>,
+    /// What the joints' position limits are.
+    pub(super) limits: Mode,
     /// Where the torques were given (for errors of their parsing).
     pub(super) tau_at: String,
     pub(super) tau: Vec<String>,
@@ -66,7 +69,14 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
             target.model_file
         )));
     }
-    let integrator = settings::integrator(&a.integrator, &scen, IntegratorKind::LectureEuler)?;
+    // The lecture's arm runs as the lecture ran it; any other arm gets a scheme whose error
+    // is controlled (a fixed step that suits the lecture's arm blows up a real arm's wrist).
+    let default_integrator = if target.is_lecture_arm() {
+        IntegratorKind::LectureEuler
+    } else {
+        IntegratorKind::Rk45
+    };
+    let integrator = settings::integrator(&a.integrator, &scen, default_integrator)?;
     let dt = positive(num(&a.dt, "--dt", &scen.dt, DEFAULT_DT)?)?;
     let duration = positive(num(
         &a.duration,
@@ -74,7 +84,24 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         &scen.duration,
         DEFAULT_DURATION,
     )?)?;
-    let q0 = joint_values(&a.q0, "--q0", &scen.q0, n)?;
+    let limits_flag = pick(a.limits.clone(), "--limits", &scen.limits);
+    let limits = limits::mode(
+        limits_flag
+            .as_ref()
+            .map(|(v, at)| (v.as_str(), at.as_str())),
+        &target.model,
+    )?;
+    let q0_at = if a.q0.is_some() { "--q0" } else { "q0" };
+    let q0 = limits::initial_positions(
+        &target.model,
+        limits,
+        joint_values(&a.q0, "--q0", &scen.q0, n)?,
+        a.q0.is_some() || scen.q0.is_some(),
+        scen.q0
+            .as_ref()
+            .filter(|_| a.q0.is_none())
+            .map_or(q0_at, |l| &l.at),
+    )?;
     let qd0 = joint_values(&a.qd0, "--qd0", &scen.qd0, n)?;
     let (tau, tau_at) = if !a.tau.is_empty() {
         (a.tau.clone(), "--tau".to_owned())
@@ -144,6 +171,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         config,
         q0,
         qd0,
+        limits,
         tau_at,
         tau,
         output_every,
@@ -192,7 +220,8 @@ pub(super) struct Prepared<const N: usize> {
 pub(super) fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError> {
     // Joints beyond the model's (a padded run-time model) start and stay at rest.
     let v = |x: &[f64]| SVector::<f64, N>::from_fn(|i, _| x.get(i).copied().unwrap_or(0.0));
-    let config = p.config.with_initial_state(v(&p.q0), v(&p.qd0));
+    let mut config = p.config.with_initial_state(v(&p.q0), v(&p.qd0));
+    config.stops = limits::stops(&p.target.model, p.limits);
     config
         .validate()
         .map_err(|e| CliError::input(format!("invalid simulation settings: {e}")))?;

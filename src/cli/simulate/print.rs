@@ -21,10 +21,16 @@ pub(super) fn report<const N: usize>(
     let (qu, qdu) = units(&p.target.model);
     let dof = traj.dof();
     let last = &a.last;
+    let scheme = if c.integrator.is_adaptive() {
+        format!(
+            "{} (rtol {:e}, atol {:e}), a sample every {} s",
+            c.integrator, c.rtol, c.atol, c.dt
+        )
+    } else {
+        format!("{}, dt = {} s", c.integrator, c.dt)
+    };
     say!(
-        "run: {}, dt = {} s, {} s: {} steps, {} samples in {:.1} ms",
-        c.integrator,
-        c.dt,
+        "run: {scheme}, {} s: {} steps, {} samples in {:.1} ms",
         c.duration,
         traj.stats().accepted_steps,
         traj.len(),
@@ -36,15 +42,30 @@ pub(super) fn report<const N: usize>(
         fmt_vec(&last.q, dof),
         fmt_vec(&last.qd, dof)
     );
+    let stops = if a.balance.stop_loss > 0.0 || !traj.stop_hits().is_empty() {
+        format!(", taken by joint stops {:.4} J", a.balance.stop_loss)
+    } else {
+        String::new()
+    };
     say!(
         "energy: E0 = {:.4} J, E(end) = {:.4} J: work of the inputs {:.4} J, lost to friction \
-         {:.4} J, numerical drift {:.4} J",
+         {:.4} J{stops}, numerical drift {:.4} J ({:.2e} of the {:.4} J the run moves: {})",
         a.e0,
         last.total_energy(),
         a.balance.input_work,
         a.balance.friction_loss,
-        a.drift
+        a.drift,
+        a.relative_drift,
+        a.scale,
+        if a.drifted() {
+            "inaccurate"
+        } else {
+            "accurate"
+        }
     );
+    if let Some(line) = limits::hits_line(&p.target.model, traj) {
+        say!("{line}");
+    }
     for line in limits::lines(violations) {
         say!("{line}");
     }

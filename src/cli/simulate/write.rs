@@ -2,7 +2,7 @@
 //! summary.json, written into a staging folder that replaces `--out` only once all of
 //! them are (a failure leaves `--out` as it was).
 
-use super::analysis::{Analysis, REST_SPAN};
+use super::analysis::{Analysis, DRIFT_THRESHOLD, REST_SPAN};
 use super::plan::Plan;
 use crate::cli::args::CliError;
 use crate::cli::dispatch::Equations;
@@ -155,8 +155,13 @@ fn summary<const N: usize>(
             change: a.change,
             input_work: a.balance.input_work,
             friction_loss: a.balance.friction_loss,
+            stop_loss: a.balance.stop_loss,
             drift: a.drift,
             max_abs_deviation: a.max_dev,
+            scale: a.scale,
+            relative_drift: a.relative_drift,
+            threshold: DRIFT_THRESHOLD,
+            verdict: if a.drifted() { "drift" } else { "ok" },
         },
         rest: Rest {
             at_rest: a.rest.is_some(),
@@ -168,7 +173,7 @@ fn summary<const N: usize>(
             tolerance: p.rest_tol,
             min_span: REST_SPAN,
         },
-        limits: limits::summary(model, dof, violations),
+        limits: limits::summary(model, p.limits, traj, violations),
         gif,
         html,
         outputs: file_names(written),
