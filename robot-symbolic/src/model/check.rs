@@ -157,26 +157,20 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
                 format!("joint {number}: the link has zero mass but a nonzero rotational inertia"),
             );
         }
-        if nonzero {
-            let mut moments = symmetric_eigenvalues(tensor);
-            moments.sort_by(f64::total_cmp);
-            let scale = moments[2].abs().max(f64::MIN_POSITIVE);
-            let tol = 1e-9 * scale;
-            let shown = format!("{:.6}, {:.6}, {:.6}", moments[0], moments[1], moments[2]);
-            if moments[0] < -tol {
-                diags.error(
+        if nonzero && let Some((fault, shown)) = inertia_fault(tensor) {
+            match fault {
+                InertiaFault::NegativeMoment => diags.error(
                     inertia_span,
                     format!(
                         "joint {number}: the inertia has a negative principal moment (principal moments {shown})"
                     ),
-                );
-            } else if moments[0] + moments[1] < moments[2] - tol {
-                diags.warning(
+                ),
+                InertiaFault::Triangle => diags.warning(
                     inertia_span,
                     format!(
                         "joint {number}: the principal moments of inertia ({shown}) violate the triangle inequality I1 + I2 >= I3; no rigid body has this inertia"
                     ),
-                );
+                ),
             }
         }
     }
@@ -333,13 +327,46 @@ fn defined_list(defined: &[&str]) -> String {
     }
 }
 
+/// Inertias up to this size (kg m^2) count as round-off: a body of 1 microgram and 30
+/// micrometres has more; exporters write 1e-20 and 2.4e-35 for zero.
+pub(crate) const INERTIA_ROUNDOFF: f64 = 1e-15;
+
+/// What no rigid body's inertia has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum InertiaFault {
+    /// A principal moment below zero.
+    NegativeMoment,
+    /// Principal moments I1 + I2 < I3.
+    Triangle,
+}
+
+/// The fault of a symmetric inertia tensor, if any, with its principal moments as text.
+///
+/// The tolerance is relative to the body's own scale (1e-9 of its largest principal moment)
+/// plus [`INERTIA_ROUNDOFF`], so that round-off-level entries (an exporter's `ixz="2.4e-35"`
+/// on an otherwise zero tensor) are taken for the zeros they are.
+pub(crate) fn inertia_fault(tensor: [[f64; 3]; 3]) -> Option<(InertiaFault, String)> {
+    let mut m = symmetric_eigenvalues(tensor);
+    m.sort_by(f64::total_cmp);
+    let scale = m[0].abs().max(m[2].abs());
+    let tol = 1e-9 * scale + INERTIA_ROUNDOFF;
+    let fault = if m[0] < -tol {
+        InertiaFault::NegativeMoment
+    } else if m[0] + m[1] < m[2] - tol {
+        InertiaFault::Triangle
+    } else {
+        return None;
+    };
+    Some((fault, super::decimal::list(&m)))
+}
+
 fn close(x: f64, y: f64) -> bool {
     (x - y).abs() <= SYMMETRY_TOL * x.abs().max(y.abs())
 }
 
 /// Eigenvalues of a symmetric 3x3 matrix by cyclic Jacobi rotations (robust, and 3x3 needs
 /// only a handful of sweeps).
-pub(crate) fn symmetric_eigenvalues(mut a: [[f64; 3]; 3]) -> [f64; 3] {
+fn symmetric_eigenvalues(mut a: [[f64; 3]; 3]) -> [f64; 3] {
     for _sweep in 0..50 {
         let off = a[0][1].powi(2) + a[0][2].powi(2) + a[1][2].powi(2);
         let diag = a[0][0].powi(2) + a[1][1].powi(2) + a[2][2].powi(2);

@@ -36,6 +36,7 @@
 //! ```
 
 mod check;
+mod decimal;
 mod diag;
 pub mod frame;
 mod pexpr;

@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
-use super::super::check::symmetric_eigenvalues;
+use super::super::check::{InertiaFault, inertia_fault};
 use super::super::diag::Diags;
 use super::rigid::{self, Body, Iso};
 use super::tree::{Inertial, Kind, Tree};
@@ -342,7 +342,8 @@ fn symmetric(mut t: [[Num; 3]; 3]) -> [[Num; 3]; 3] {
 }
 
 /// A body that enters the dynamics: a negative principal moment of inertia is an error, one
-/// that no rigid body has (the triangle inequality broken) a warning.
+/// that no rigid body has (the triangle inequality broken) a warning; round-off is neither
+/// (see [`inertia_fault`]).
 fn check_inertia(i: &Inertial, link: &str, diags: &mut Diags) {
     let t = &i.inertia;
     let v = |k: usize| t[k].value;
@@ -350,24 +351,22 @@ fn check_inertia(i: &Inertial, link: &str, diags: &mut Diags) {
     if tensor.iter().flatten().all(|x| *x == 0.0) {
         return;
     }
-    let mut m = symmetric_eigenvalues(tensor);
-    m.sort_by(f64::total_cmp);
-    let tol = 1e-9 * m[2].abs().max(f64::MIN_POSITIVE);
-    let shown = format!("{:.6}, {:.6}, {:.6}", m[0], m[1], m[2]);
+    let Some((fault, shown)) = inertia_fault(tensor) else {
+        return;
+    };
     let span: Range<usize> = i.span.start..i.span.start + 1;
-    if m[0] < -tol {
-        diags.error(
+    match fault {
+        InertiaFault::NegativeMoment => diags.error(
             span,
             format!(
                 "link `{link}`: the inertia has a negative principal moment (principal moments {shown})"
             ),
-        );
-    } else if m[0] + m[1] < m[2] - tol {
-        diags.warning(
+        ),
+        InertiaFault::Triangle => diags.warning(
             span,
             format!(
                 "link `{link}`: the principal moments of inertia ({shown}) violate the triangle inequality I1 + I2 >= I3; no rigid body has this inertia"
             ),
-        );
+        ),
     }
 }

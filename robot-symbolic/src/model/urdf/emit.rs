@@ -51,6 +51,8 @@ pub(crate) fn model(tree: &Tree, chain: &Chain, path: &str, diags: &mut Diags) -
         parameters.push(Parameter {
             name: name.clone(),
             value,
+            // Plain, as the TOML writer writes it; a lumped (computed) mass is rounded to
+            // 15 digits already (see `decimal`), so this is 1.495522, not 1.4955219999999998.
             value_text: format!("{value}"),
             doc: Some(doc),
         });

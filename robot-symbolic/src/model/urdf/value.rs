@@ -4,6 +4,7 @@
 
 use super::rigid::{self, Iso, Mat3};
 use crate::model::PExpr;
+use crate::model::decimal;
 use crate::model::frame::{quarter_turn_expr, quarter_turns};
 
 /// A number: its value, and its text when it is the URDF's own decimal (with a leading `-`
@@ -28,10 +29,12 @@ impl Num {
         }
     }
 
-    /// A computed value (no text; -0 is 0).
+    /// A computed value (no text; -0 is 0), rounded to [`decimal::MODEL_DIGITS`]
+    /// significant digits: the value is what its text ([`Num::expr`]) reads back, so that a
+    /// model written out and read again is the same model (see [`decimal`]).
     pub(crate) fn computed(value: f64) -> Num {
         Num {
-            value: if value == 0.0 { 0.0 } else { value },
+            value: decimal::round(value, decimal::MODEL_DIGITS),
             text: None,
         }
     }
@@ -60,7 +63,7 @@ impl Num {
     }
 
     /// As an expression: the text verbatim (`Neg(Num)` when negative), else the shortest
-    /// round-trip text of the value.
+    /// text of the value (computed values are rounded, so at most 15 digits).
     pub(crate) fn expr(&self) -> PExpr {
         match &self.text {
             Some(t) => match t.strip_prefix('-') {
@@ -72,9 +75,10 @@ impl Num {
     }
 }
 
-/// The shortest round-trip text of a value as an expression (`Neg(Num)` when negative).
+/// The shortest round-trip text of a value as an expression (`Neg(Num)` when negative),
+/// with an exponent when very small or large (`2.5e-35`).
 pub(crate) fn value_expr(value: f64) -> PExpr {
-    let num = PExpr::Num(format!("{}", value.abs()));
+    let num = PExpr::Num(decimal::text(value.abs(), decimal::EXACT_DIGITS));
     if value < 0.0 {
         PExpr::Neg(Box::new(num))
     } else {
