@@ -160,3 +160,51 @@ fn computed_values_are_printed_and_used_at_15_digits() {
     // the file says.
     assert_eq!(Model::parse(&toml, "panda.toml").unwrap().model, m);
 }
+
+#[test]
+fn a_xacro_file_is_said_to_be_one_first() {
+    // Links and joints inside a macro: as URDF, the robot has no `<link>`; that is not the
+    // news.
+    let src = r#"<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="arm">
+  <xacro:property name="l" value="0.5"/>
+  <xacro:macro name="link" params="name">
+    <link name="${name}"/>
+  </xacro:macro>
+  <xacro:link name="base"/>
+  <xacro:link name="upper"/>
+</robot>
+"#;
+    let errors = Model::parse_urdf(src, "arm.urdf.xacro", None)
+        .unwrap_err()
+        .0;
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    let e = &errors[0];
+    assert_eq!((e.line, e.column), (3, 3));
+    assert!(
+        e.message
+            .starts_with("this is a xacro file, not URDF (`<xacro:property>`)")
+            && e.message.contains("xacro robot.urdf.xacro > robot.urdf"),
+        "{}",
+        e.message
+    );
+    // `${...}` in a link's or joint's attribute, without any xacro element.
+    let src = "<robot name=\"x\">\n<link name=\"${prefix}base\"/>\n</robot>\n";
+    let errors = Model::parse_urdf(src, "x.urdf", None).unwrap_err().0;
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert_eq!((errors[0].line, errors[0].column), (2, 13));
+    assert!(errors[0].message.contains("xacro file"), "{errors:?}");
+    // The prefix undeclared: an XML error, which says xacro too.
+    let src = "<robot name=\"x\">\n<xacro:macro name=\"m\"/>\n</robot>\n";
+    let errors = Model::parse_urdf(src, "x.urdf", None).unwrap_err().0;
+    assert!(errors[0].message.contains("xacro file"), "{errors:?}");
+    // A generated URDF keeps the declaration and xacro in comments: it loads.
+    let src = r#"<robot name="x" xmlns:xacro="http://wiki.ros.org/xacro">
+  <!-- <link name="${prefix}link_eef"/> -->
+  <link name="a"/>
+  <joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint>
+  <link name="b"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+</robot>"#;
+    Model::parse_urdf(src, "x.urdf", None).unwrap_or_else(|e| panic!("{e}"));
+}

@@ -42,6 +42,7 @@ mod emit;
 mod rigid;
 mod tree;
 mod value;
+mod xacro;
 
 use std::io::Read;
 use std::path::Path;
@@ -87,6 +88,9 @@ impl Model {
                     ),
                     roxmltree::Error::DtdDetected => {
                         "the document has a DTD (`<!DOCTYPE ...>`), which is not read".to_owned()
+                    }
+                    roxmltree::Error::UnknownNamespace(prefix, _) if prefix == "xacro" => {
+                        "an undeclared namespace prefix `xacro`: this is a xacro file, not URDF; expand it first, e.g. `xacro robot.urdf.xacro > robot.urdf`".to_owned()
                     }
                     other => other.to_string().replace(&format!(" at {pos}"), ""),
                 };

@@ -109,6 +109,11 @@ pub(crate) fn read(robot: Node<'_, '_>, diags: &mut Diags) -> Option<Tree> {
         );
         return None;
     }
+    // A xacro file is a template of a URDF: its errors as URDF (no `<link>`: they are in
+    // macros) would only mislead, so this comes first and alone.
+    if super::xacro::refuse(robot, diags) {
+        return None;
+    }
     let mut r = Reader {
         diags,
         source: robot.document().input_text(),
@@ -331,13 +336,8 @@ impl Reader<'_, '_> {
                     } else {
                         span.clone()
                     };
-                    let hint = if token.contains("${") || token.contains("$(") {
-                        " (this looks like xacro: expand the file with `xacro` first)"
-                    } else {
-                        ""
-                    };
-                    self.diags
-                        .error(at, format!("`{attr}` of {of}: {msg}{hint}"));
+                    // (`${...}` never gets here: see `xacro`.)
+                    self.diags.error(at, format!("`{attr}` of {of}: {msg}"));
                     ok = false;
                 }
             }
