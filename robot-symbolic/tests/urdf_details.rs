@@ -208,3 +208,45 @@ fn a_xacro_file_is_said_to_be_one_first() {
 </robot>"#;
     Model::parse_urdf(src, "x.urdf", None).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn revolute_and_prismatic_joints_without_limit_are_warned_about() {
+    let src = r#"<robot name="x">
+  <link name="a"/>
+  <joint name="turn" type="revolute"><parent link="a"/><child link="b"/></joint>
+  <link name="b"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="b"/><child link="c"/>
+    <limit effort="10"/></joint>
+  <link name="c"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="spin" type="continuous"><parent link="c"/><child link="d"/></joint>
+  <link name="d"><inertial><mass value="1"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+</robot>"#;
+    let loaded = Model::parse_urdf(src, "x.urdf", None).unwrap_or_else(|e| panic!("{e}"));
+    let w: Vec<String> = loaded.warnings.iter().map(|d| d.report()).collect();
+    let has = |piece: &str| w.iter().any(|r| r.contains(piece));
+    assert!(
+        has(
+            "x.urdf:3:3: warning: joint `turn` is revolute but has no `<limit>`, which URDF requires"
+        ),
+        "{w:#?}"
+    );
+    assert!(
+        has("x.urdf:7:5: warning: joint `slide`: `<limit>` has no `velocity`"),
+        "{w:#?}"
+    );
+    assert!(
+        has("x.urdf:7:5: warning: joint `slide`: `<limit>` gives neither lower nor upper"),
+        "{w:#?}"
+    );
+    assert!(!has("`spin`"), "a continuous joint needs no limit: {w:#?}");
+    assert_eq!(w.len(), 3, "{w:#?}");
+    let m = &loaded.model;
+    assert_eq!(m.joints[0].limits, Default::default());
+    assert_eq!(
+        (m.joints[1].limits.lower, m.joints[1].limits.effort),
+        (None, Some(10.0))
+    );
+}

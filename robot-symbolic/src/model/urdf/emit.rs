@@ -197,18 +197,53 @@ fn axis(uj: &super::tree::Joint, diags: &mut Diags) -> [PExpr; 3] {
 }
 
 /// `<limit>` as [`Limits`]: a continuous joint has no position limits; `lower == upper`
-/// (an exporter's placeholder) means none either, and a velocity or effort of 0 means no
-/// such limit (each with a warning).
+/// (an exporter's placeholder, also both missing: URDF's default is 0) means none either,
+/// and a velocity or effort of 0 means no such limit (each with a warning). A revolute or
+/// prismatic joint without `<limit>`, or without the `effort` or `velocity` URDF requires
+/// in it, is taken as unlimited there, with a warning.
 fn limits(uj: &super::tree::Joint, diags: &mut Diags) -> Limits {
+    let of = format!("joint `{}`", uj.name);
+    let needs_limit = matches!(uj.kind, Kind::Revolute | Kind::Prismatic);
     let Some(el) = &uj.limit else {
+        if needs_limit {
+            let kind = if uj.kind == Kind::Revolute {
+                "revolute"
+            } else {
+                "prismatic"
+            };
+            diags.warning(
+                uj.span.start..uj.span.start + 1,
+                format!(
+                    "{of} is {kind} but has no `<limit>`, which URDF requires for revolute and prismatic joints: taken as having no position, velocity or effort limit"
+                ),
+            );
+        }
         return Limits::default();
     };
-    let of = format!("joint `{}`", uj.name);
     let mut out = Limits::default();
-    if uj.kind != Kind::Continuous && (el.lower.is_some() || el.upper.is_some()) {
+    if needs_limit {
+        for (what, value) in [("effort", el.effort), ("velocity", el.velocity)] {
+            if value.is_none() {
+                diags.warning(
+                    el.span.clone(),
+                    format!(
+                        "{of}: `<limit>` has no `{what}`, which URDF requires: taken as no {what} limit"
+                    ),
+                );
+            }
+        }
+    }
+    if uj.kind != Kind::Continuous {
         // URDF's defaults for a missing bound are 0.
         let (lo, hi) = (el.lower.unwrap_or(0.0), el.upper.unwrap_or(0.0));
-        if lo == hi {
+        if el.lower.is_none() && el.upper.is_none() {
+            diags.warning(
+                el.span.clone(),
+                format!(
+                    "{of}: `<limit>` gives neither lower nor upper (URDF's default is 0 for both, an exporter's placeholder): taken as no position limits"
+                ),
+            );
+        } else if lo == hi {
             diags.warning(
                 el.span.clone(),
                 format!(
