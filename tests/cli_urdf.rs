@@ -46,9 +46,16 @@ fn import_round_trips_every_shipped_urdf() {
         let (code, _, err) = robot_sim(&args);
         assert_eq!(code, 0, "{args:?}: {err}");
         assert!(err.contains(&format!("({n} joints)")), "{err}");
-        // The same numbers, to the last bit, from the URDF and from the imported file.
-        let from_urdf = eval(urdf, tip, n);
-        let from_toml = eval(toml.to_str().unwrap(), None, n);
+        // The same numbers, to the last bit, from the URDF and from the imported file; the
+        // end-effector frame is named by its link, and in the model file by what it is.
+        let mut from_urdf = eval(urdf, tip, n);
+        let mut from_toml = eval(toml.to_str().unwrap(), None, n);
+        let (by_link, by_kind) = (from_urdf["ee_frame"].take(), from_toml["ee_frame"].take());
+        assert!(by_link.is_string(), "{urdf}: {by_link}");
+        assert!(
+            by_kind == "tool" || by_kind == format!("frame {n}").as_str(),
+            "{urdf}: {by_kind}"
+        );
         assert_eq!(from_urdf, from_toml, "{urdf}");
         // To standard output too, and the same text.
         let mut args = vec!["import", urdf];

@@ -79,7 +79,10 @@ fn check(name: &str, strategy: Strategy) -> f64 {
     let text = std::fs::read_to_string(repo(&format!("tests/fixtures/urdf/{name}.json"))).unwrap();
     let fx: Value = serde_json::from_str(&text).unwrap();
     let urdf = repo(fx["urdf"].as_str().unwrap());
-    let tip = fx["tip"].as_str();
+    // Like with like: the chain to the fixture's frame (its `tip`, else its `ee_frame`, the
+    // last movable joint's child, which the generator used; robot-sim's default tip may lie
+    // past it, at a tool frame such as the xArm7's `link_eef`).
+    let tip = fx["tip"].as_str().or(fx["ee_frame"].as_str());
     let model = Model::load_with(Path::new(&urdf), tip)
         .unwrap_or_else(|e| panic!("{name}: {e}"))
         .model;

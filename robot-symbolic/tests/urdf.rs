@@ -51,7 +51,9 @@ const FIXTURES: [(&str, &str); 6] = [
 
 #[test]
 fn lumped_inertias_match_pinocchio() {
-    let m = urdf("tests/fixtures/urdf/lumping.urdf", None).model;
+    // The fixture's frame (`link2`): by default the tip would be `tool`, the end of the
+    // fixed chain link2 -> payload -> tool; the lumping is the same either way.
+    let m = urdf("tests/fixtures/urdf/lumping.urdf", Some("link2")).model;
     let fx = fixture("lumping");
     let lumped = fx["lumped_inertias"].as_array().unwrap();
     assert_eq!(m.joints.len(), lumped.len());

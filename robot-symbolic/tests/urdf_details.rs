@@ -250,3 +250,39 @@ fn revolute_and_prismatic_joints_without_limit_are_warned_about() {
         (None, Some(10.0))
     );
 }
+
+#[test]
+fn the_default_end_effector_is_the_tool_frame_of_an_unbranched_fixed_chain() {
+    let load = |path: &str, tip: Option<&str>| Model::load_with(&repo(path), tip).unwrap();
+    // xArm7: link7 -> fixed joint_eef -> link_eef, nothing else: link_eef is the tool.
+    let x = load("examples/urdf/xarm7.urdf", None);
+    let e = x.end_effector.as_ref().unwrap();
+    assert_eq!(
+        (e.link.as_str(), e.given, e.last_moving.as_str()),
+        ("link_eef", false, "link7")
+    );
+    assert!(e.fixed_beyond.is_empty());
+    assert!(x.model.tool.is_some());
+    // The same chain as `--tip link7`, but for the tool frame (here at link7's origin).
+    let x7 = load("examples/urdf/xarm7.urdf", Some("link7"));
+    assert_eq!(x7.model.joints, x.model.joints);
+    assert_eq!(x7.model.tool, None);
+    // The UR5: wrist_3_link carries ee_link and tool0, two tool frames: the user chooses.
+    let u = load("examples/urdf/ur5_robot.urdf", None);
+    let e = u.end_effector.as_ref().unwrap();
+    assert_eq!((e.link.as_str(), e.given), ("wrist_3_link", false));
+    assert_eq!(e.fixed_beyond, ["ee_link", "tool0"]);
+    assert_eq!(u.model.tool, None);
+    let t = load("examples/urdf/ur5_robot.urdf", Some("tool0"));
+    let e = t.end_effector.as_ref().unwrap();
+    assert_eq!(
+        (e.link.as_str(), e.given, e.last_moving.as_str()),
+        ("tool0", true, "wrist_3_link")
+    );
+    assert!(t.model.tool.is_some());
+    // A fixed chain of two (lumping.urdf: link2 -> payload -> tool): its end.
+    let l = load("tests/fixtures/urdf/lumping.urdf", None);
+    assert_eq!(l.end_effector.unwrap().link, "tool");
+    // A TOML model file has no URDF link.
+    assert_eq!(load("models/planar_2r.toml", None).end_effector, None);
+}

@@ -41,9 +41,10 @@ fn check(fixture: &str) {
     .unwrap();
     let urdf = fx["urdf"].as_str().unwrap();
     let source = std::fs::read_to_string(repo(urdf)).unwrap();
-    let model = Model::parse_urdf(&source, urdf, fx["tip"].as_str())
-        .unwrap()
-        .model;
+    // Like with like: the chain to the fixture's frame (its `tip`, else its `ee_frame`, the
+    // last movable joint's child: the default tip may lie past it, at a tool frame).
+    let tip = fx["tip"].as_str().or(fx["ee_frame"].as_str());
+    let model = Model::parse_urdf(&source, urdf, tip).unwrap().model;
     let programs = choose(&model, &ParamMode::Symbolic, Strategy::Recursive)
         .unwrap()
         .programs;

@@ -5,7 +5,7 @@
 //! so any number of joints works without a compile-time joint count.
 
 use super::args::{CliError, list, settings};
-use super::load_model_with;
+use super::load_model_ee;
 use clap::Args;
 use robot_symbolic::ParamMode;
 use robot_symbolic::codegen::{Program, Strategy, choose};
@@ -14,10 +14,7 @@ use std::path::PathBuf;
 
 /// Arguments of `eval`.
 #[derive(Args, Debug)]
-#[command(
-    after_help = "Examples:\n  robot-sim eval models/planar_2r.toml --q 0.1,0.2 --qd 0,1 --tau 1,0\n  \
-                  robot-sim eval models/planar_2r.toml --q -0.5,1.2 --qd 0,0 --qdd 0,0 --set m1=3"
-)]
+#[command(after_help = AFTER_HELP)]
 pub struct EvalArgs {
     /// Model file (TOML or URDF), or a built-in model's name.
     pub model: PathBuf,
@@ -70,7 +67,7 @@ fn rows(v: &[f64], n: usize) -> Vec<Vec<f64>> {
 
 /// Runs `eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
-    let mut model = load_model_with(&a.model, a.tip.as_deref())?;
+    let (mut model, end_effector) = load_model_ee(&a.model, a.tip.as_deref())?;
     let n = model.joints.len();
     let q = list(&a.q, n, "--q")?;
     let qd = list(&a.qd, n, "--qd")?;
@@ -111,6 +108,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         "C": rows(&st.run(&ps.coriolis_matrix, &[]), n),
         "kinetic_energy": st.run(&ps.kinetic_energy, &[])[0],
         "potential_energy": st.run(&ps.potential_energy, &[])[0],
+        "ee_frame": super::end_effector::frame_name(&model, end_effector.as_ref()),
         "ee_position": &pose[9..12],
         "ee_rotation": rows(&pose[..9], 3),
         "jacobian": rows(&st.run(&choice.kinematics.jacobian, &[]), n),
@@ -152,3 +150,37 @@ fn all_finite(v: &serde_json::Value) -> bool {
         _ => true,
     }
 }
+
+/// `robot-sim help eval`: examples, and every key of the JSON with its layout.
+const AFTER_HELP: &str = "\
+Examples:
+  robot-sim eval models/planar_2r.toml --q 0.1,0.2 --qd 0,1 --tau 1,0
+  robot-sim eval models/planar_2r.toml --q -0.5,1.2 --qd 0,0 --qdd 0,0 --set m1=3
+  robot-sim eval examples/urdf/ur5_robot.urdf --tip tool0 --q 0,0,0,0,0,0 --qd 0,0,0,0,0,0
+
+The JSON (N joints; SI units: rad or m, N m or N, kg m^2/s^2 = J; matrices as lists of
+rows, row-major; everything in the base (world) frame: the root link's for a URDF):
+  model             the model's name
+  q, qd             the state given (N each)
+  M                 mass matrix M(q), N x N, symmetric positive definite
+  V                 Coriolis and centrifugal terms V(q, qd) = C(q, qd) qd (N)
+  g                 gravity terms g(q) (N)
+  F                 friction F(qd) = b qd + c sign(qd), viscous b and Coulomb c (N)
+  C                 Coriolis matrix C(q, qd), N x N, with C qd = V and Mdot - 2C skew
+  kinetic_energy    qd^T M qd / 2 (J)
+  potential_energy  P(q), gravity's potential, 0 with every body at the base origin's
+                    height (J); g = dP/dq
+  ee_frame          which frame is the end effector: a URDF's link (the chain's tip: --tip,
+                    or by default the last movable joint's child, or the tool frame at the
+                    end of an unbranched chain of fixed joints past it, e.g. the xArm7's
+                    link_eef; the UR5's wrist_3_link carries two, ee_link and tool0:
+                    --tip tool0 makes that the end effector); for a model file `tool`
+                    (its `tool = { xyz, rpy }` frame) or `frame N` (the last link's frame)
+  ee_position       the end-effector frame's origin (3)
+  ee_rotation       its rotation, 3 x 3: columns are its x, y, z axes in base coordinates
+  jacobian          the geometric Jacobian J(q), 6 x N: column i is joint i's
+                    contribution; rows 0-2 the linear velocity of the end-effector origin,
+                    rows 3-5 the angular velocity, both in base axes (v; w) = J qd
+                    (Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian)
+  qdd               with --tau: forward dynamics M^-1 (tau - (V + F + g)) (N)
+  tau               with --qdd: inverse dynamics M qdd + V + F + g (N)";

@@ -11,6 +11,7 @@ macro_rules! say {
 
 pub mod args;
 pub mod derive;
+pub mod end_effector;
 pub mod eval;
 pub mod import;
 pub mod interrupt;
@@ -32,7 +33,7 @@ pub mod target;
 
 use args::CliError;
 use clap::{Parser, Subcommand};
-use robot_symbolic::model::Model;
+use robot_symbolic::model::{EndEffector, Model};
 use std::path::Path;
 
 /// Model file in, equations of motion and simulations out.
@@ -81,6 +82,14 @@ pub fn not_a_model_file(path: &Path) -> Option<String> {
 /// model by name when no file of that name exists (a file wins, with a note); prints the
 /// warnings to stderr.
 pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError> {
+    load_model_ee(path, tip).map(|(model, _)| model)
+}
+
+/// [`load_model_with`], and a URDF's end effector (`None` for a model file or a built-in).
+pub fn load_model_ee(
+    path: &Path,
+    tip: Option<&str>,
+) -> Result<(Model, Option<EndEffector>), CliError> {
     let builtin = path.to_str().and_then(models::Builtin::by_name);
     match (builtin, path.exists()) {
         (Some(_), false) if tip.is_some() => {
@@ -89,7 +98,7 @@ pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError
                 path.display()
             )));
         }
-        (Some(b), false) => return b.model(),
+        (Some(b), false) => return Ok((b.model()?, None)),
         (Some(b), true) => eprintln!(
             "note: `{}` is a file here: using it, not the built-in model {} ({})",
             path.display(),
@@ -106,7 +115,7 @@ pub fn load_model_with(path: &Path, tip: Option<&str>) -> Result<Model, CliError
             for w in &loaded.warnings {
                 eprintln!("{}", w.report());
             }
-            Ok(loaded.model)
+            Ok((loaded.model, loaded.end_effector))
         }
         Err(errors) => Err(CliError::input(errors.to_string().trim_end().to_string())),
     }

@@ -101,6 +101,9 @@ fn resolve_model(
     for w in &loaded.warnings {
         eprintln!("{}", w.report());
     }
+    if let Some(e) = &loaded.end_effector {
+        eprintln!("note: {}", super::end_effector::describe(e));
+    }
     let text = String::from_utf8_lossy(&text);
     Ok((loaded.model, shown, Builtin::by_source(&text)))
 }

@@ -227,6 +227,25 @@ pub struct Loaded {
     pub model: Model,
     /// Warnings (severity [`Severity::Warning`]), in source order.
     pub warnings: Vec<Diagnostic>,
+    /// A URDF's end-effector link and how it was chosen; `None` for a TOML model file (its
+    /// end effector is the `tool` frame, else the last link's frame).
+    pub end_effector: Option<EndEffector>,
+}
+
+/// The URDF link whose frame is the model's end effector (the frame of `ee_position`, the
+/// end-effector pose and the Jacobian).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EndEffector {
+    /// The link (the chain's tip).
+    pub link: String,
+    /// Whether it was asked for (`--tip`), rather than chosen by default.
+    pub given: bool,
+    /// The child of the chain's last movable joint: `link` itself, or the link that `link`
+    /// is fixed to (a tool frame past it).
+    pub last_moving: String,
+    /// For a default choice: the links fixed below `link` (through fixed joints only),
+    /// which `--tip` can choose instead (the UR5's `ee_link` and `tool0`).
+    pub fixed_beyond: Vec<String>,
 }
 
 impl Model {
@@ -253,7 +272,11 @@ impl Model {
         if has_errors {
             Err(ModelErrors(errors))
         } else {
-            Ok(Loaded { model, warnings })
+            Ok(Loaded {
+                model,
+                warnings,
+                end_effector: None,
+            })
         }
     }
 

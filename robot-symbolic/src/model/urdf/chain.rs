@@ -1,7 +1,8 @@
 //! Choosing the serial chain in the URDF tree and lumping everything else onto it.
 //!
-//! The chain runs from the root link to the tip: the one leaf reached through non-fixed
-//! joints, or the link asked for. Fixed joints on the chain are composed into the next
+//! The chain runs from the root link to the tip: the link asked for, or else the one leaf
+//! reached through non-fixed joints, carried on to the end of the fixed joints below it when
+//! they form one unbranched chain (a tool frame). Fixed joints on the chain are composed into the next
 //! movable joint's origin (or, past the last movable joint, into the tool frame); every
 //! joint off the chain is held at zero, and the bodies behind it are lumped, like those
 //! behind fixed joints, onto the chain link they hang from (onto the fixed base: dropped).
@@ -46,8 +47,15 @@ pub(crate) struct Chain {
     /// The tip link's frame in the last chain link's frame, when the tip lies past the last
     /// movable joint.
     pub tool: Option<Pose>,
-    /// The tip link.
+    /// The tip link: its frame is the end effector.
     pub tip: usize,
+    /// Whether the tip was asked for (`tip`), not chosen.
+    pub given: bool,
+    /// The child of the chain's last movable joint (the tip, or the tip lies past it).
+    pub last_moving: usize,
+    /// Links fixed below the tip (through fixed joints only), which `tip` could name
+    /// instead; filled only for a tip chosen by default.
+    pub fixed_beyond: Vec<usize>,
 }
 
 /// Chooses the chain and lumps the bodies; `None` when there were errors (reported).
@@ -65,6 +73,7 @@ pub(crate) fn choose(tree: &Tree, tip: Option<&str>, diags: &mut Diags) -> Optio
         .filter(|&l| tree.parent[l].is_some_and(movable) && !below[l])
         .collect();
     let root_name = &tree.links[tree.root].name;
+    let given = tip.is_some();
     let tip = match tip {
         Some(name) => match tree.links.iter().position(|l| l.name == name) {
             Some(l) => l,
@@ -81,7 +90,7 @@ pub(crate) fn choose(tree: &Tree, tip: Option<&str>, diags: &mut Diags) -> Optio
             }
         },
         None => match candidates.as_slice() {
-            [one] => *one,
+            [one] => tool_frame(tree, *one),
             [] => {
                 diags.error(
                     tree.span.clone(),
@@ -246,7 +255,57 @@ pub(crate) fn choose(tree: &Tree, tip: Option<&str>, diags: &mut Diags) -> Optio
             }
         })
         .collect();
-    Some(Chain { joints, tool, tip })
+    let last_moving = path
+        .iter()
+        .rev()
+        .find(|&&j| movable(j))
+        .map_or(tip, |&j| tree.joints[j].child);
+    let fixed_beyond = if given {
+        Vec::new()
+    } else {
+        fixed_below(tree, tip)
+    };
+    Some(Chain {
+        joints,
+        tool,
+        tip,
+        given,
+        last_moving,
+        fixed_beyond,
+    })
+}
+
+/// The default end effector past `leaf` (the child of the last movable joint): when what
+/// hangs below it is one unbranched chain of fixed joints (xArm7's `link7` -> `link_eef`),
+/// its last link, the frame the robot's author gave the tool; else `leaf` itself (the UR5's
+/// `wrist_3_link` carries both `ee_link` and `tool0`: which one is the tool is the user's
+/// choice, `--tip`).
+fn tool_frame(tree: &Tree, leaf: usize) -> usize {
+    let mut link = leaf;
+    while let [j] = tree.children[link].as_slice() {
+        link = tree.joints[*j].child;
+    }
+    if tree.children[link].is_empty() {
+        link
+    } else {
+        leaf
+    }
+}
+
+/// The links below `link` through fixed joints only, breadth first.
+fn fixed_below(tree: &Tree, link: usize) -> Vec<usize> {
+    let mut out = vec![link];
+    let mut i = 0;
+    while i < out.len() {
+        for &j in &tree.children[out[i]] {
+            if tree.joints[j].kind == Kind::Fixed {
+                out.push(tree.joints[j].child);
+            }
+        }
+        i += 1;
+    }
+    out.remove(0);
+    out
 }
 
 /// The link where all candidate tips branch apart (their deepest common ancestor), if a

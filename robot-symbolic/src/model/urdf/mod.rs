@@ -48,7 +48,7 @@ use std::io::Read;
 use std::path::Path;
 
 use super::diag::Diags;
-use super::{Diagnostic, Loaded, Model, ModelErrors, Severity};
+use super::{Diagnostic, EndEffector, Loaded, Model, ModelErrors, Severity};
 
 /// The largest model file (URDF or TOML) read, in bytes: far above any real one (the
 /// Panda's URDF has 15 kB), far below what would take long to parse.
@@ -63,9 +63,13 @@ impl Model {
     ///
     /// The chain runs from the root link to `tip`, or, without `tip`, to the one link that
     /// is the child of a non-fixed joint with no non-fixed joint below it (an error lists
-    /// the candidates when there are several). `tip` may be any link; where the tree
-    /// branches, it is the chain's last link (e.g. the Panda's `panda_hand`). On failure all
-    /// errors found are returned (an XML syntax error stops at itself).
+    /// the candidates when there are several), carried on to the last link of the fixed
+    /// joints below it when they form one unbranched chain (a tool frame: the xArm7's
+    /// `link_eef` past `link7`; the UR5's `wrist_3_link` carries two, `ee_link` and
+    /// `tool0`, and stays the tip). `tip` may be any link; where the tree branches, it is the
+    /// chain's last link (e.g. the Panda's `panda_hand`). The tip's frame is the end
+    /// effector ([`Loaded::end_effector`] says which and why). On failure all errors found
+    /// are returned (an XML syntax error stops at itself).
     pub fn parse_urdf(source: &str, path: &str, tip: Option<&str>) -> Result<Loaded, ModelErrors> {
         let mut diags = Diags::new(source, path);
         if source.len() > MAX_MODEL_FILE_BYTES {
@@ -98,11 +102,19 @@ impl Model {
                 return finish(diags, None);
             }
         };
-        let model = tree::read(doc.root_element(), &mut diags).and_then(|tree| {
+        let built = tree::read(doc.root_element(), &mut diags).and_then(|tree| {
             let chain = chain::choose(&tree, tip, &mut diags)?;
-            Some(emit::model(&tree, &chain, path, &mut diags))
+            let model = emit::model(&tree, &chain, path, &mut diags);
+            let name = |l: usize| tree.links[l].name.clone();
+            let end_effector = EndEffector {
+                link: name(chain.tip),
+                given: chain.given,
+                last_moving: name(chain.last_moving),
+                fixed_beyond: chain.fixed_beyond.iter().map(|&l| name(l)).collect(),
+            };
+            Some((model, end_effector))
         });
-        finish(diags, model)
+        finish(diags, built)
     }
 
     /// Reads a model file of either kind: URDF when the extension is `.urdf` or `.xml`, or
@@ -138,11 +150,15 @@ impl Model {
     }
 }
 
-fn finish(diags: Diags, model: Option<Model>) -> Result<Loaded, ModelErrors> {
+fn finish(diags: Diags, built: Option<(Model, EndEffector)>) -> Result<Loaded, ModelErrors> {
     let has_errors = diags.has_errors();
     let (mut errors, warnings) = diags.finish();
-    match model {
-        Some(model) if !has_errors => Ok(Loaded { model, warnings }),
+    match built {
+        Some((model, end_effector)) if !has_errors => Ok(Loaded {
+            model,
+            warnings,
+            end_effector: Some(end_effector),
+        }),
         _ => {
             if errors.is_empty() {
                 // Cannot happen (no model means an error was reported); never an empty list.
