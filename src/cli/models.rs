@@ -4,8 +4,9 @@
 use super::args::CliError;
 use clap::Args;
 use robot_sim::models::{Planar2R, Planar3R};
-use robot_symbolic::model::{JointKind, Model};
+use robot_symbolic::model::{EndEffector, JointKind, Model};
 use serde_json::json;
+use std::path::Path;
 
 /// A model compiled in with `#[robot_sim::model]`.
 #[derive(Debug, Clone, Copy)]
@@ -141,12 +142,17 @@ impl Builtin {
 /// Arguments of `models`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  robot-sim models\n  robot-sim models planar_2r\n  robot-sim models --json"
+    after_help = "Examples:\n  robot-sim models\n  robot-sim models planar_2r\n  \
+                  robot-sim models examples/urdf/ur5_robot.urdf\n  \
+                  robot-sim models examples/urdf/panda.urdf --tip panda_hand\n  robot-sim models --json"
 )]
 pub struct ModelsArgs {
     /// Show one model's joints and parameters (with their defaults, the values `--set`
-    /// changes).
+    /// changes): a built-in model's name, or a model file (TOML or URDF).
     pub name: Option<String>,
+    /// The chain's last link, where a URDF's tree branches (e.g. a gripper's fingers).
+    #[arg(long, value_name = "LINK", requires = "name")]
+    pub tip: Option<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -159,6 +165,13 @@ fn examples() -> Result<Vec<(&'static Example, Model)>, CliError> {
 
 /// Runs `models`.
 pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
+    if let Some(n) = &a.name {
+        let path = Path::new(n);
+        // A file of that name wins over a built-in model (as everywhere, with a note).
+        if path.exists() || Builtin::by_name(n).is_none() || a.tip.is_some() {
+            return show_file(a, path);
+        }
+    }
     let chosen: Vec<&Builtin> = match &a.name {
         None => BUILTINS.iter().collect(),
         Some(n) => vec![Builtin::by_name(n).ok_or_else(|| {
@@ -242,28 +255,68 @@ pub fn run(a: &ModelsArgs) -> Result<(), CliError> {
         return Ok(());
     }
     for (b, m) in &rows {
-        say!("{} ({} joints, {})", b.name, b.dof, b.file);
-        if let Some(d) = &m.description {
-            say!("  {d}");
-        }
-        say!("joints:");
-        for (i, j) in m.joints.iter().enumerate() {
-            let kind = match j.kind {
-                JointKind::Revolute => "revolute [rad]",
-                JointKind::Prismatic => "prismatic [m]",
-            };
-            say!("  {}  {}  {kind}", i + 1, j.name);
-        }
-        say!("parameters (change with --set NAME=VALUE):");
-        let w = m.parameters.iter().map(|p| p.name.len()).max().unwrap_or(1);
-        for p in &m.parameters {
-            let doc = p
-                .doc
-                .as_deref()
-                .map(|d| format!("  # {d}"))
-                .unwrap_or_default();
-            say!("  {:w$} = {}{doc}", p.name, p.value_text);
-        }
+        show(m, b.file, None);
     }
     Ok(())
+}
+
+/// `models FILE`: a model file's joints and parameters, as for a built-in model.
+fn show_file(a: &ModelsArgs, path: &Path) -> Result<(), CliError> {
+    let shown = path.display().to_string();
+    if !path.exists() && Builtin::by_name(&shown).is_none() {
+        return Err(CliError::input(format!(
+            "`{shown}` is neither a built-in model ({}) nor a file",
+            Builtin::names()
+        )));
+    }
+    let (m, ee) = super::load_model_ee(path, a.tip.as_deref())?;
+    if a.json {
+        let v = json!({
+            "name": m.name,
+            "joints": m.joints.len(),
+            "file": shown,
+            "tip": a.tip,
+            "ee_frame": super::end_effector::frame_name(&m, ee.as_ref()),
+            "builtin": false,
+            "description": m.description,
+            "joint_names": m.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+            "parameters": m.parameters.iter().map(|p| json!({
+                "name": p.name, "value": p.value, "doc": p.doc,
+            })).collect::<Vec<_>>(),
+        });
+        let text = serde_json::to_string_pretty(&v).map_err(|e| CliError::output(e.to_string()))?;
+        say!("{text}");
+        return Ok(());
+    }
+    show(&m, &shown, ee.as_ref());
+    Ok(())
+}
+
+/// One model: name, joints, parameters with their defaults (and a URDF's end effector).
+fn show(m: &Model, file: &str, ee: Option<&EndEffector>) {
+    say!("{} ({} joints, {file})", m.name, m.joints.len());
+    if let Some(d) = &m.description {
+        say!("  {d}");
+    }
+    if let Some(e) = ee {
+        say!("{}", super::end_effector::describe(e));
+    }
+    say!("joints:");
+    for (i, j) in m.joints.iter().enumerate() {
+        let kind = match j.kind {
+            JointKind::Revolute => "revolute [rad]",
+            JointKind::Prismatic => "prismatic [m]",
+        };
+        say!("  {}  {}  {kind}", i + 1, j.name);
+    }
+    say!("parameters (change with --set NAME=VALUE):");
+    let w = m.parameters.iter().map(|p| p.name.len()).max().unwrap_or(1);
+    for p in &m.parameters {
+        let doc = p
+            .doc
+            .as_deref()
+            .map(|d| format!("  # {d}"))
+            .unwrap_or_default();
+        say!("  {:w$} = {}{doc}", p.name, p.value_text);
+    }
 }
