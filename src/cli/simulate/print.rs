@@ -52,12 +52,28 @@ pub(super) fn report<const N: usize>(
         Some(r)
             if r.max_speed > 1e-6
                 && c.friction == FrictionModel::Exact
-                && !c.integrator.is_adaptive() =>
+                && !c.integrator.is_adaptive()
+                && has_coulomb(&p.target.model) =>
         {
             say!(
                 "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; the velocities chatter \
              around zero up to {:.3} {qdu}, the exact Coulomb law under a fixed step: \
              --friction stick-slip holds the arm still)",
+                fmt_vec(&r.q, dof),
+                p.rest_tol,
+                r.since,
+                r.max_speed
+            )
+        }
+        // Without Coulomb friction nothing chatters: the arm still swings within the band.
+        Some(r)
+            if r.max_speed > 1e-6
+                && c.friction == FrictionModel::Exact
+                && !c.integrator.is_adaptive() =>
+        {
+            say!(
+                "came to rest at q = {} {qu} (within {:e} from t = {:.2} s; still moving within \
+             that band, |qd| up to {:.3} {qdu})",
                 fmt_vec(&r.q, dof),
                 p.rest_tol,
                 r.since,
@@ -77,4 +93,13 @@ pub(super) fn report<const N: usize>(
     }
     let dir = p.out.display().to_string();
     say!("wrote to {dir}/: {}", written.join(", "));
+}
+
+/// Whether some joint has Coulomb friction (c > 0 at the run's parameters).
+fn has_coulomb(model: &robot_symbolic::model::Model) -> bool {
+    let values = model.parameter_values();
+    model
+        .joints
+        .iter()
+        .any(|j| j.coulomb.eval(&values).is_ok_and(|c| c > 0.0))
 }
