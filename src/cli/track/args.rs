@@ -6,6 +6,7 @@ use std::path::PathBuf;
 const AFTER_HELP: &str = "\
 Examples:
   robot-sim track                                     # lecture arm: hanging down -> horizontal
+  robot-sim track examples/urdf/ur5_robot.urdf        # from 0 (within the limits), 0.5 rad per joint
   robot-sim track --controller pd-gravity --kp 200 --kd 30
   robot-sim track --controller feedforward --controller-set m2=1.2   # model mismatch
   robot-sim track planar_2r --from -pi/2,0 --to 0.5,0.8 --profile trapezoid --move-time 1.5
@@ -39,11 +40,15 @@ pub struct TrackArgs {
     /// Scenario file (TOML) holding the settings below; flags given too override it.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
-    /// Target joint positions, comma-separated [default: 0 on every joint].
+    /// Target joint positions, comma-separated [default: the built-in planar arms: 0 on
+    /// every joint (horizontal); any other arm: from the default start, 0.5 rad per revolute
+    /// and 0.1 m per prismatic joint toward its farther limit, at most half the way].
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub to: Option<String>,
-    /// Start of the move; the arm starts there at rest [default: -pi/2 on joint 1, 0 on the
-    /// others: the planar arms hanging down].
+    /// Start of the move; the arm starts there at rest [default: the built-in planar arms
+    /// (planar_2r, planar_3r): -pi/2 on joint 1, 0 on the others, hanging down; any other
+    /// arm: its zero configuration, each joint clamped into its position limits]. A default
+    /// move on another arm is printed.
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub from: Option<String>,
     /// An intermediate point (repeatable, in order); the move time is split evenly.

@@ -14,6 +14,7 @@
 //! (`print`).
 
 mod args;
+mod default_move;
 mod plan;
 mod print;
 mod run;

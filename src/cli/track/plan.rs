@@ -2,6 +2,7 @@
 //! ([`plan`]), then typed by the joint count ([`prepare`]).
 
 use super::args::TrackArgs;
+use super::default_move::{default_move, describe};
 use crate::cli::args::{CliError, list, number};
 use crate::cli::scenario::Located;
 use crate::cli::settings::{self, joint_values, num, pick, positive};
@@ -35,6 +36,8 @@ pub(super) struct Plan {
     pub(super) description: Option<String>,
     pub(super) from: Vec<f64>,
     pub(super) to: Vec<f64>,
+    /// What the default move chose, when it is not the lecture's (printed).
+    pub(super) default_note: Option<String>,
     pub(super) via: Vec<Vec<f64>>,
     pub(super) move_time: f64,
     pub(super) profile: Shape,
@@ -157,13 +160,23 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         &scen.move_time,
         DEFAULT_MOVE_TIME,
     )?)?;
-    let to = joint_values(&a.to, "--to", &scen.to, n)?;
-    let mut hanging = vec![0.0; n];
-    hanging[0] = -std::f64::consts::FRAC_PI_2;
-    let from = match (&a.from, &scen.from) {
-        (None, None) => hanging,
-        _ => joint_values(&a.from, "--from", &scen.from, n)?,
+    let defaults = default_move(&target.model);
+    let (from_default, to_default) = (
+        a.from.is_none() && scen.from.is_none(),
+        a.to.is_none() && scen.to.is_none(),
+    );
+    let to = if to_default {
+        defaults.to
+    } else {
+        joint_values(&a.to, "--to", &scen.to, n)?
     };
+    let from = if from_default {
+        defaults.from
+    } else {
+        joint_values(&a.from, "--from", &scen.from, n)?
+    };
+    let default_note = (!defaults.lecture && (from_default || to_default))
+        .then(|| describe(&from, &to, from_default, to_default));
     let via = if a.via.is_empty() {
         let mut out = Vec::new();
         for l in &scen.via {
@@ -236,6 +249,7 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         description: scen.description.clone(),
         from,
         to,
+        default_note,
         via,
         move_time,
         profile,

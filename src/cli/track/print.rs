@@ -41,6 +41,9 @@ pub(super) fn announce(p: &Plan, equations: Equations) {
         p.profile.name(),
         p.law
     );
+    if let Some(note) = &p.default_note {
+        say!("{note}");
+    }
 }
 
 /// The run, its final state against the target, the errors, the torques and the files.
