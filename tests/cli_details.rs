@@ -71,7 +71,9 @@ fn models_shows_a_files_joints_and_parameters() {
     let (code, _, err) = robot_sim(&["models", "no/such.urdf"]);
     assert_eq!(code, 2);
     assert!(
-        err.contains("neither a built-in model") && err.contains("planar_2r"),
+        err.contains(
+            "unknown built-in model `no/such.urdf`, and no such file; built in: planar_2r"
+        ),
         "{err}"
     );
 }

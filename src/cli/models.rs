@@ -265,7 +265,7 @@ fn show_file(a: &ModelsArgs, path: &Path) -> Result<(), CliError> {
     let shown = path.display().to_string();
     if !path.exists() && Builtin::by_name(&shown).is_none() {
         return Err(CliError::input(format!(
-            "`{shown}` is neither a built-in model ({}) nor a file",
+            "unknown built-in model `{shown}`, and no such file; built in: {}",
             Builtin::names()
         )));
     }
