@@ -225,13 +225,16 @@ fn track_moves_another_arm_within_its_limits_by_default() {
 
 #[test]
 fn rest_without_coulomb_friction_is_not_called_chatter() {
-    // The double pendulum has damping 0.05 and no Coulomb friction.
+    // The double pendulum has damping 0.05 and no Coulomb friction; under the lecture's
+    // fixed step it still creeps within the rest band.
     let dir = TempDir::new("pendulum");
     let out = run_ok(
         "simulate",
         &dir,
         &[
             "examples/urdf/double_pendulum.urdf",
+            "--integrator",
+            "lecture-euler",
             "--duration",
             "60",
             "--no-plots",

@@ -185,7 +185,8 @@ fn the_summary_separates_friction_losses_from_drift_and_warns_on_lecture_euler_d
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("lost to friction"), "{stdout}");
     assert!(stdout.contains("numerical drift"), "{stdout}");
-    // The PUMA with lecture-euler gains energy with friction on: a warning names rk4.
+    // The PUMA's default (rk45) keeps the balance; with lecture-euler it gains energy: one
+    // warning line that names the fix, and summary.json's verdict says so.
     let (code, _, err) = robot_sim(&[
         "simulate",
         "examples/models/puma560.toml",
@@ -196,12 +197,36 @@ fn the_summary_separates_friction_losses_from_drift_and_warns_on_lecture_euler_d
         s(&out),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("warning: the energy balance drifts"), "{err}");
-    assert!(err.contains("--integrator rk4"), "{err}");
-    // The lecture's arm with its own scheme runs as in the lecture: no warning.
+    assert!(!err.contains("drifts"), "{err}");
+    let summary = |out: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    assert_eq!(summary(&out)["energy"]["verdict"], "ok");
+    let (code, _, err) = robot_sim(&[
+        "simulate",
+        "examples/models/puma560.toml",
+        "--integrator",
+        "lecture-euler",
+        "--duration",
+        "3",
+        "--no-plots",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("drifts")).collect();
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(
+        warnings[0].starts_with("warning: the energy balance drifts"),
+        "{err}"
+    );
+    assert!(warnings[0].contains("--integrator rk45"), "{err}");
+    assert_eq!(summary(&out)["energy"]["verdict"], "drift");
+    // The lecture's arm with its own scheme runs as in the lecture: a note, no warning.
     let (code, _, err) = robot_sim(&["simulate", "--no-plots", "--out", s(&out)]);
     assert_eq!(code, 0, "{err}");
-    assert!(!err.contains("drifts"), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    assert!(err.contains("note: the energy balance drifts"), "{err}");
     // rk4 on the lecture's arm: no warning.
     let (code, _, err) = robot_sim(&[
         "simulate",
