@@ -24,11 +24,6 @@ pub fn run_failed<const N: usize>(e: &SimError<N>, out: &Path) -> CliError {
     CliError::run_failed(format!("{e}{kept}; nothing written to `{}`", out.display()))
 }
 
-/// An output that could not be written (exit code 1), not the input.
-pub fn io_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    CliError::output(format!("cannot write `{}`: {e}", path.display()))
-}
-
 /// Legend names: θ1.. for revolute joints, d1.. for prismatic ones, unless named.
 pub fn labels(model: &Model) -> Vec<String> {
     model
@@ -46,13 +41,13 @@ pub fn labels(model: &Model) -> Vec<String> {
         .collect()
 }
 
-/// Writes `arm.html` into `out`: the run in 3-D, joint axes from the model's DH table or
+/// Writes `arm.html` into the staging folder: the run in 3-D, joint axes from the model's DH table or
 /// frames. `desired` (track) gives the desired end-effector position at a time.
 pub fn write_page<const N: usize, D: Dynamics<N>>(
     arm: &D,
     traj: &Trajectory<N>,
     model: &Model,
-    out: &Path,
+    stage: &Staging,
     (title, subtitle): (&str, &str),
     desired: Option<&dyn Fn(f64) -> [f64; 3]>,
 ) -> Result<PageInfo, CliError> {
@@ -84,8 +79,8 @@ pub fn write_page<const N: usize, D: Dynamics<N>>(
         gravity,
         desired,
     };
-    let path = out.join("arm.html");
-    outputs::write_page(&path, arm, traj, &spec).map_err(|e| io_error(&path, e))
+    outputs::write_page(&stage.path().join("arm.html"), arm, traj, &spec)
+        .map_err(|e| stage.failed("arm.html", e))
 }
 
 /// The model's joint placements in numbers (`None` if an entry does not evaluate).

@@ -141,13 +141,15 @@ pub fn view(flag: &Option<String>) -> Result<Option<View>, CliError> {
         .map_err(|e| CliError::input(format!("--view: {e}")))
 }
 
-/// `--out`: a folder, or nothing yet.
-pub fn out_dir(out: &Path) -> Result<PathBuf, CliError> {
+/// `--out`: a folder, or nothing yet, where each of `writes` can be written (checked before
+/// the run: [`super::staging::check`]).
+pub fn out_dir(out: &Path, writes: &[&str]) -> Result<PathBuf, CliError> {
     if out.exists() && !out.is_dir() {
         return Err(CliError::input(format!(
             "--out: `{}` exists and is not a directory",
             out.display()
         )));
     }
+    super::staging::check(out, writes)?;
     Ok(out.to_owned())
 }

@@ -136,7 +136,9 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         &scen.rest_tol,
         DEFAULT_REST_TOL,
     )?)?;
-    let out = settings::out_dir(&a.out)?;
+    let view = settings::view(&a.view)?;
+    // Last: the other settings' errors are the user's first concern.
+    let out = settings::out_dir(&a.out, &super::write::files(!a.no_plots))?;
     Ok(Plan {
         target,
         scenario: a.scenario.clone(),
@@ -151,7 +153,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         rest_tol,
         out,
         plots: !a.no_plots,
-        view: settings::view(&a.view)?,
+        view,
     })
 }
 

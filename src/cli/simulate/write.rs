@@ -1,6 +1,6 @@
 //! `simulate`'s files: trajectory.csv, joints.png, energy.png, arm.gif, arm.html and
-//! summary.json, written into a staging folder that replaces `--out` only once all of
-//! them are (a failure leaves `--out` as it was).
+//! summary.json, written into a staging folder and moved into `--out` only once all of
+//! them are (a failure leaves `--out` as it was: [`crate::cli::staging`]).
 
 use super::analysis::{Analysis, REST_SPAN};
 use super::plan::Plan;
@@ -17,6 +17,15 @@ use robot_sim::outputs::summary::{Energy, Rest, RestSince, SimulateSummary, Viol
 use robot_sim::outputs::{ArmGif, GifInfo, PageInfo, write_csv_every};
 use robot_sim::{Dynamics, Trajectory, plot};
 use robot_symbolic::model::JointKind;
+
+/// The files a run writes, with or without the plots (checked in `--out` before the run).
+pub(super) fn files(plots: bool) -> Vec<&'static str> {
+    let mut all = vec!["trajectory.csv", "summary.json"];
+    if plots {
+        all.extend(["joints.png", "energy.png", "arm.gif", "arm.html"]);
+    }
+    all
+}
 
 /// Writes the outputs of `traj`, a run of `arm`; returns what was written, as printed
 /// (`arm.gif (121 frames, 0.11 MB)`, ...).
@@ -106,7 +115,7 @@ fn plots<const N: usize, D: Dynamics<N>>(
     written.push(with_frames("arm.gif", gif.frames, gif.bytes));
 
     progress.writing("arm.html");
-    let page = outputs::write_page(arm, traj, model, out, (&title, &sub), None)?;
+    let page = outputs::write_page(arm, traj, model, stage, (&title, &sub), None)?;
     written.push(with_frames("arm.html", page.frames, page.bytes));
     progress.clear();
     Ok((gif, page))

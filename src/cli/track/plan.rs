@@ -225,7 +225,7 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
     let friction = settings::friction(&a.friction, &a.friction_scale, &scen, integrator)?;
     let every = settings::every(a.every, &scen, 40)?;
     let view = settings::view(&a.view)?;
-    let out = settings::out_dir(&a.out)?;
+    let out = settings::out_dir(&a.out, &super::write::files(!a.no_plots))?;
     let zero = SVector::<f64, 0>::zeros();
     let mut config = SimConfig::new(integrator, dt, duration, zero, zero);
     config.friction = friction;

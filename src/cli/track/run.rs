@@ -5,6 +5,7 @@ use super::plan::{Plan, Prepared};
 use super::{print, write};
 use crate::cli::args::CliError;
 use crate::cli::dispatch::Equations;
+use crate::cli::interrupt;
 use crate::cli::outputs::run_failed;
 use crate::cli::progress::{Progress, Reporting};
 use robot_sim::control::profile::Desired;
@@ -41,9 +42,11 @@ pub(super) fn execute<const N: usize, D: Dynamics<N> + Clone>(
         inner: &closed,
         progress: &progress,
     };
+    interrupt::install();
     let result = simulate(arm, &input, &prep.config);
     let elapsed = started.elapsed();
     progress.done();
+    interrupt::check(&p.out)?;
     let traj: Trajectory<N> = result.map_err(|e| run_failed(&e, &p.out))?;
     let reference = &prep.tracker.reference;
     let tracked = tracked(&traj, desired_series(&traj, reference));

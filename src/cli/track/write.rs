@@ -1,11 +1,13 @@
 //! `track`'s files: trajectory.csv (with the desired states and errors), tracking.png,
 //! error.png, torque.png, arm.gif and arm.png (the desired end-effector path in green),
-//! arm.html and summary.json, through a staging folder as `simulate`'s.
+//! arm.html and summary.json, through a staging folder as `simulate`'s
+//! ([`crate::cli::staging`]).
 
 use super::plan::Plan;
 use super::run::Tracked;
 use crate::cli::args::CliError;
 use crate::cli::dispatch::Equations;
+use crate::cli::interrupt;
 use crate::cli::outputs::{
     self, file_names, final_state, labels, parameters, run_info, with_frames,
 };
@@ -30,6 +32,22 @@ pub(super) struct Run<'a, const N: usize, D> {
     pub(super) tracked: &'a Tracked<N>,
 }
 
+/// The files a run writes, with or without the plots (checked in `--out` before the run).
+pub(super) fn files(plots: bool) -> Vec<&'static str> {
+    let mut all = vec!["trajectory.csv", "summary.json"];
+    if plots {
+        all.extend([
+            "tracking.png",
+            "error.png",
+            "torque.png",
+            "arm.gif",
+            "arm.png",
+            "arm.html",
+        ]);
+    }
+    all
+}
+
 /// Writes the outputs of the run; returns what was written, as printed.
 pub(super) fn outputs<const N: usize, D: Dynamics<N>>(
     run: &Run<'_, N, D>,
@@ -45,6 +63,7 @@ pub(super) fn outputs<const N: usize, D: Dynamics<N>>(
     run.traj
         .write_csv_with_columns(stage.path().join("trajectory.csv"), &t.names, &t.columns)
         .map_err(|e| stage.failed("trajectory.csv", e))?;
+    interrupt::check(&p.out)?;
     written.push("trajectory.csv".to_owned());
     let (gif, html) = if p.plots {
         let (gif, html) = plots(run, p, &stage, &mut written, progress)?;
@@ -55,6 +74,7 @@ pub(super) fn outputs<const N: usize, D: Dynamics<N>>(
     let summary = summary(run, p, equations, stats, last, gif, html, &written);
     outputs::write_summary(&stage, &summary)?;
     written.push("summary.json".to_owned());
+    interrupt::check(&p.out)?;
     stage.commit()?;
     Ok(written)
 }
@@ -87,6 +107,7 @@ fn plots<const N: usize, D: Dynamics<N>>(
     )
     .map_err(|e| stage.failed("tracking.png", e))?;
     written.push("tracking.png".to_owned());
+    interrupt::check(&p.out)?;
     progress.writing("error.png");
     // Tiny errors (computed torque with the exact model) in a readable unit.
     let (scale, unit) = error_unit(&columns[2 * dof..], qu);
@@ -105,6 +126,7 @@ fn plots<const N: usize, D: Dynamics<N>>(
     )
     .map_err(|e| stage.failed("error.png", e))?;
     written.push("error.png".to_owned());
+    interrupt::check(&p.out)?;
     progress.writing("torque.png");
     let torques: Vec<Vec<f64>> = (0..dof).map(|i| traj.torque_series(i)).collect();
     let tlabels: Vec<String> = (1..=dof).map(|i| format!("τ{i}")).collect();
@@ -118,6 +140,7 @@ fn plots<const N: usize, D: Dynamics<N>>(
     )
     .map_err(|e| stage.failed("torque.png", e))?;
     written.push("torque.png".to_owned());
+    interrupt::check(&p.out)?;
 
     progress.writing("arm.gif");
     let ee = |q: &SVector<f64, N>| {
@@ -138,10 +161,11 @@ fn plots<const N: usize, D: Dynamics<N>>(
         .map_err(|e| stage.failed("arm.png", e))?;
     written.push(with_frames("arm.gif", gif.frames, gif.bytes));
     written.push("arm.png".to_owned());
+    interrupt::check(&p.out)?;
 
     progress.writing("arm.html");
     let desired_at = |t: f64| ee(&run.reference.at(t).q);
-    let page = outputs::write_page(arm, traj, model, out, (&title, &sub), Some(&desired_at))?;
+    let page = outputs::write_page(arm, traj, model, stage, (&title, &sub), Some(&desired_at))?;
     written.push(with_frames("arm.html", page.frames, page.bytes));
     progress.clear();
     Ok((gif, page))
