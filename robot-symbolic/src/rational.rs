@@ -196,6 +196,16 @@ impl Rat {
         Some(acc)
     }
 
+    /// The bits of the larger of numerator and denominator (their size, not the value's).
+    pub fn bits(&self) -> u64 {
+        match &self.0 {
+            Repr::Small(n, d) => {
+                u64::from(128 - n.unsigned_abs().max(d.unsigned_abs()).leading_zeros())
+            }
+            Repr::Big(b) => b.0.bits().max(b.1.bits()),
+        }
+    }
+
     /// Numerator and denominator as text (for printing big values).
     pub fn parts_string(&self) -> (String, String) {
         match &self.0 {
@@ -374,5 +384,7 @@ mod tests {
         // The correctly rounded value (Python: float(Fraction(2159, 5000) ** 12)); powi is off by an ulp.
         assert_eq!(p.to_f64(), 4.201377022915556e-05);
         assert_eq!(&(&p + &Rat::ONE) - &p, Rat::ONE);
+        assert_eq!(p.bits(), BigInt::from(5000).pow(12).bits());
+        assert_eq!((Rat::new(-3, 4).unwrap().bits(), Rat::ZERO.bits()), (3, 1));
     }
 }

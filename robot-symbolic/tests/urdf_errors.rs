@@ -152,6 +152,29 @@ fn numbers_must_be_numbers_and_counted_right() {
 }
 
 #[test]
+fn a_number_of_thousands_of_digits_is_an_error_at_its_position() {
+    // Kept exact (a URDF's decimals are), it would make every derivation with it crawl.
+    let long = format!("0.{}", "3".repeat(10_000));
+    let src = two_links(
+        "revolute",
+        &format!("<origin xyz=\"0 {long} 0\" rpy=\"0 0 0\"/>{LIMIT}"),
+    );
+    one_error(
+        &src,
+        None,
+        6,
+        18,
+        &["`xyz` of joint `j`", "has over 1000 digits: write it with fewer"],
+    );
+    let fine = format!("0.{}", "3".repeat(900));
+    let src = two_links(
+        "revolute",
+        &format!("<origin xyz=\"0 {fine} 0\" rpy=\"0 0 0\"/>{LIMIT}"),
+    );
+    assert!(Model::parse_urdf(&src, "t.urdf", None).is_ok());
+}
+
+#[test]
 fn inertial_needs_mass_and_inertia() {
     let src = "<robot name=\"x\">\n<link name=\"a\">\n  <inertial>\n    <mass/>\n    <inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\"/>\n  </inertial>\n</link>\n</robot>";
     let errs = located(src, None);

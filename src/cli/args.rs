@@ -1,6 +1,6 @@
 //! Parsing of the CLI's value arguments: number lists and `name=value` settings.
 
-use robot_symbolic::model::PExpr;
+use robot_symbolic::model::{PExpr, excerpt};
 use std::collections::HashMap;
 
 /// A user-facing error of the CLI, printed as one line.
@@ -74,7 +74,10 @@ impl std::fmt::Display for CliError {
 
 /// Parses one number; constant expressions such as `pi/2` or `-1e-3` are accepted.
 pub fn number(text: &str, what: &str) -> Result<f64, CliError> {
-    let bad = |why: String| CliError::input(format!("{what}: `{text}` is not a number ({why})"));
+    let bad = |why: String| {
+        let shown = excerpt(text);
+        CliError::input(format!("{what}: `{shown}` is not a number ({why})"))
+    };
     let e = PExpr::parse(text.trim()).map_err(|e| bad(e.to_string()))?;
     let v = e.eval(&|_| None).map_err(|why| bad(why.to_string()))?;
     if v.is_finite() {

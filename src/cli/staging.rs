@@ -202,10 +202,7 @@ impl Staging {
     }
 
     /// [`Staging::commit`], moving files with `mv` (tests inject failures through it).
-    fn commit_with(
-        mut self,
-        mv: impl Fn(&Path, &Path) -> io::Result<()>,
-    ) -> Result<(), CliError> {
+    fn commit_with(mut self, mv: impl Fn(&Path, &Path) -> io::Result<()>) -> Result<(), CliError> {
         // A second signal must not end the process half-way through the swap.
         let _hold = interrupt::hold();
         let new: Vec<&str> = OUTPUTS
@@ -221,9 +218,8 @@ impl Staging {
                 Place::Ours => aside.push(name),
                 Place::Free => {}
                 p if new.contains(&name) => {
-                    return Err(in_the_way(&self.out, name, p).unwrap_or_else(|| {
-                        self.failed(name, "its place is taken")
-                    }));
+                    return Err(in_the_way(&self.out, name, p)
+                        .unwrap_or_else(|| self.failed(name, "its place is taken")));
                 }
                 // Theirs, and not written by this run: not ours to touch.
                 _ => {}

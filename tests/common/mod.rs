@@ -74,3 +74,80 @@ pub fn summary(dir: &TempDir) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"))
         .expect("summary is JSON")
 }
+
+/// What is at a path: a file's bytes, a folder, a symbolic link's target.
+#[derive(Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Entry {
+    File(Vec<u8>),
+    Dir,
+    Link(std::path::PathBuf),
+}
+
+/// Everything under `dir` (hidden entries too), by relative path, sorted: two equal
+/// snapshots are the same folder byte for byte.
+pub fn snapshot(dir: &std::path::Path) -> Vec<(String, Entry)> {
+    fn walk(root: &std::path::Path, at: &std::path::Path, all: &mut Vec<(String, Entry)>) {
+        for e in std::fs::read_dir(at).expect("a folder").flatten() {
+            let p = e.path();
+            let rel = p.strip_prefix(root).expect("inside").display().to_string();
+            let t = e.file_type().expect("file type");
+            if t.is_symlink() {
+                all.push((rel, Entry::Link(std::fs::read_link(&p).expect("link"))));
+            } else if t.is_dir() {
+                all.push((rel, Entry::Dir));
+                walk(root, &p, all);
+            } else {
+                all.push((rel, Entry::File(std::fs::read(&p).expect("read"))));
+            }
+        }
+    }
+    let mut all = Vec::new();
+    walk(dir, dir, &mut all);
+    all.sort();
+    all
+}
+
+/// [`robot_sim`], killing the process and failing if it runs longer than `secs` (a guard
+/// against a hang, not a timing test).
+pub fn robot_sim_within(args: &[&str], secs: u64) -> (i32, String, String) {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("robot-sim runs");
+    let (mut out, mut err) = (
+        child.stdout.take().expect("out"),
+        child.stderr.take().expect("err"),
+    );
+    // Read both pipes beside the wait, so that a chatty process cannot block on them.
+    let out = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+    let err = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("waits") {
+            break status;
+        }
+        if start.elapsed() > std::time::Duration::from_secs(secs) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("robot-sim still running after {secs} s: a hang");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    (
+        status.code().unwrap_or(-1),
+        out.join().expect("stdout"),
+        err.join().expect("stderr"),
+    )
+}

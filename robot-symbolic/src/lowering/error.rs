@@ -1,5 +1,6 @@
 //! Why a model does not lower into canonical expressions.
 
+use crate::model::exact::TooLarge;
 use crate::model::{EvalError, PExpr};
 
 /// An error while lowering a model's expressions; the message names the joint (or gravity,
@@ -22,6 +23,11 @@ pub enum LowerError {
         /// The model's parameters, in file order.
         known: Vec<String>,
     },
+    /// An exact constant over [`crate::model::exact::MAX_EXACT_DIGITS`] digits (the model
+    /// file's check reports it with its position first; this catches values given
+    /// otherwise, e.g. folded in).
+    #[error("{0}")]
+    TooLarge(TooLarge),
     /// A literal that is not a decimal number.
     #[error("`{0}` is not a decimal number")]
     NotDecimal(String),

@@ -14,7 +14,10 @@ mod error;
 mod joint;
 
 use crate::expr::{Angle, Expr, Freq, Var};
-use crate::model::{Func, Model, PExpr};
+use crate::model::exact::{
+    MAX_EXACT_BITS, MAX_EXACT_EXPONENT, MAX_EXPANDED_TERMS, TooLarge, power_terms,
+};
+use crate::model::{Func, Model, PExpr, excerpt};
 use crate::rational::Rat;
 use crate::symbols::{ConstAngle, JointSymbol, Symbol, SymbolKind, Symbols};
 use std::collections::HashMap;
@@ -44,9 +47,10 @@ pub fn rat_of_f64(v: f64) -> Option<Rat> {
     Rat::parse_decimal(&format!("{v}"))
 }
 
-/// A number without parameters, exactly, if it is rational.
+/// A number without parameters, exactly, if it is rational and within
+/// [`MAX_EXACT_BITS`] (a larger one is left to [`CanonicalLowering::scalar`], which says so).
 fn pure_number(e: &PExpr) -> Option<Rat> {
-    Some(match e {
+    let r = match e {
         PExpr::Num(s) => Rat::parse_decimal(s)?,
         PExpr::Neg(a) => -pure_number(a)?,
         PExpr::Add(a, b) => &pure_number(a)? + &pure_number(b)?,
@@ -55,10 +59,19 @@ fn pure_number(e: &PExpr) -> Option<Rat> {
         PExpr::Div(a, b) => &pure_number(a)? * &pure_number(b)?.recip()?,
         PExpr::Pow(a, b) => {
             let n = pure_number(b)?.to_i64()?;
-            pure_number(a)?.pow(i32::try_from(n).ok().filter(|n| n.abs() <= 64)?)?
+            let n = i32::try_from(n)
+                .ok()
+                .filter(|n| i64::from(n.abs()) <= MAX_EXACT_EXPONENT)?;
+            let base = pure_number(a)?;
+            // Sized before it is computed.
+            if base.bits() * u64::from(n.unsigned_abs()) > MAX_EXACT_BITS {
+                return None;
+            }
+            base.pow(n)?
         }
         _ => return None,
-    })
+    };
+    (r.bits() <= MAX_EXACT_BITS).then_some(r)
 }
 
 /// `r` such that `e = r * pi`, for expressions built from pi and numbers only.
@@ -199,8 +212,18 @@ impl CanonicalLowering {
         Expr::var(Var::Param(id))
     }
 
-    /// Lowers a scalar expression of the parameters.
+    /// Lowers a scalar expression of the parameters; an exact constant over
+    /// [`MAX_EXACT_BITS`] is an error ([`LowerError::TooLarge`]), found before a power
+    /// computes it.
     pub fn scalar(&mut self, e: &PExpr) -> Result<Expr, LowerError> {
+        let r = self.scalar_unbounded(e)?;
+        if r.terms().any(|(_, c)| c.bits() > MAX_EXACT_BITS) {
+            return Err(too_large(e));
+        }
+        Ok(r)
+    }
+
+    fn scalar_unbounded(&mut self, e: &PExpr) -> Result<Expr, LowerError> {
         Ok(match e {
             PExpr::Num(s) => Expr::constant(
                 Rat::parse_decimal(s).ok_or_else(|| LowerError::NotDecimal(s.clone()))?,
@@ -216,7 +239,7 @@ impl CanonicalLowering {
             PExpr::Neg(a) => -&self.scalar(a)?,
             PExpr::Add(a, b) => &self.scalar(a)? + &self.scalar(b)?,
             PExpr::Sub(a, b) => &self.scalar(a)? - &self.scalar(b)?,
-            PExpr::Mul(a, b) => self.scalar(a)?.mul(&self.scalar(b)?),
+            PExpr::Mul(a, b) => multiplied(e, &self.scalar(a)?, &self.scalar(b)?)?,
             PExpr::Div(a, b) => {
                 let den = self.scalar(b)?;
                 match den.as_constant() {
@@ -234,15 +257,26 @@ impl CanonicalLowering {
             }
             PExpr::Pow(a, b) => {
                 let exp = self.scalar(b)?.as_constant().and_then(|c| c.to_i64());
-                match exp {
-                    Some(n) if (0..=64).contains(&n) => self.scalar(a)?.pow(n as u32),
-                    Some(n) if (-64..0).contains(&n) => {
-                        let base =
-                            self.scalar(&PExpr::Div(Box::new(PExpr::Num("1".into())), a.clone()))?;
-                        base.pow(n.unsigned_abs() as u32)
+                let base = match exp {
+                    Some(n) if (0..=MAX_EXACT_EXPONENT).contains(&n) => self.scalar(a)?,
+                    Some(n) if (-MAX_EXACT_EXPONENT..0).contains(&n) => {
+                        self.scalar(&PExpr::Div(Box::new(PExpr::Num("1".into())), a.clone()))?
                     }
-                    _ => self.atom(e),
+                    _ => return Ok(self.atom(e)),
+                };
+                let n = exp.map_or(0, i64::unsigned_abs);
+                let bits = base.terms().map(|(_, c)| c.bits()).max().unwrap_or(0);
+                // Sized before it is computed: (bits * n) bound the power's coefficients'
+                // size up to the sums of their products.
+                if bits.saturating_mul(n) > MAX_EXACT_BITS {
+                    return Err(too_large(e));
                 }
+                let t = base.term_count() as u64;
+                let terms = power_terms(t, n);
+                if terms > MAX_EXPANDED_TERMS && terms > t {
+                    return Err(expands(e));
+                }
+                base.pow(n as u32)
             }
             PExpr::Call(f, x) => {
                 let arg = self.scalar(x)?;
@@ -325,6 +359,32 @@ impl CanonicalLowering {
         };
         Ok((vec![(Angle::Const(id), 1)], quarter))
     }
+}
+
+/// `x * y`, the lowering of `e`, unless it multiplies terms out beyond
+/// [`MAX_EXPANDED_TERMS`] (refused before the product when it is sure to).
+fn multiplied(e: &PExpr, x: &Expr, y: &Expr) -> Result<Expr, LowerError> {
+    let (tx, ty) = (x.term_count() as u64, y.term_count() as u64);
+    let most = MAX_EXPANDED_TERMS.max(tx).max(ty);
+    // Distinct products merge into fewer terms only so far.
+    if tx.min(ty) > 1 && tx.saturating_mul(ty) > 100 * most {
+        return Err(expands(e));
+    }
+    let p = x.mul(y);
+    if p.term_count() as u64 > most {
+        return Err(expands(e));
+    }
+    Ok(p)
+}
+
+/// The error of a product or power in `e` expanding to too many terms.
+fn expands(e: &PExpr) -> LowerError {
+    LowerError::TooLarge(TooLarge::Terms(excerpt(&e.to_string())))
+}
+
+/// The error of an exact constant over the limit in `e`.
+fn too_large(e: &PExpr) -> LowerError {
+    LowerError::TooLarge(TooLarge::Computed(excerpt(&e.to_string())))
 }
 
 /// Rebuilds a sum from signed terms (`None` when empty).

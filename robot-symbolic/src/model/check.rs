@@ -49,6 +49,11 @@ pub(crate) fn check(model: &Model, sites: &Sites, diags: &mut Diags) {
             if !unknown.is_empty() || params.iter().any(|p| lookup(p).is_none()) {
                 return None;
             }
+            // Before anything else works on it: an exact constant too large to derive with.
+            if let Err(e) = super::exact::check(&loc.expr) {
+                diags.error(loc.site.span.clone(), format!("{}: {e}", loc.what));
+                return None;
+            }
             match loc.expr.eval(&lookup) {
                 Ok(x) => Some(x),
                 Err(msg) => {

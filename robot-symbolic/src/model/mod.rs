@@ -37,6 +37,7 @@
 
 mod check;
 mod diag;
+pub mod exact;
 pub mod frame;
 mod pexpr;
 mod schema;

@@ -519,3 +519,4 @@ mass = "m2"
 }
 
 mod loads;
+mod sizes;

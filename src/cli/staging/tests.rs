@@ -8,7 +8,11 @@ fn snapshot(dir: &Path) -> Vec<(String, Option<Vec<u8>>)> {
     fn walk(root: &Path, at: &Path, all: &mut Vec<(String, Option<Vec<u8>>)>) {
         for e in fs::read_dir(at).expect("a folder").flatten() {
             let p = e.path();
-            let rel = p.strip_prefix(root).expect("under root").display().to_string();
+            let rel = p
+                .strip_prefix(root)
+                .expect("under root")
+                .display()
+                .to_string();
             if e.file_type().expect("type").is_dir() {
                 all.push((rel, None));
                 walk(root, &p, all);
@@ -78,7 +82,14 @@ fn a_commit_replaces_ours_and_keeps_theirs() {
     let names: Vec<String> = snapshot(&out).into_iter().map(|(n, _)| n).collect();
     assert_eq!(
         names,
-        [".gitignore", "mine", "mine/data.txt", "notes.txt", "summary.json", "trajectory.csv"]
+        [
+            ".gitignore",
+            "mine",
+            "mine/data.txt",
+            "notes.txt",
+            "summary.json",
+            "trajectory.csv"
+        ]
     );
     assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), b"new");
 }
@@ -97,7 +108,11 @@ fn what_holds_an_output_place_is_told_apart() {
     assert_eq!(at("arm.html"), Place::Other("a symbolic link"));
     assert_eq!(at("arm.png"), Place::Theirs);
     // A summary.json that does not list itself is not ours, nor what it lists.
-    fs::write(out.join("summary.json"), r#"{"outputs": ["trajectory.csv"]}"#).expect("write");
+    fs::write(
+        out.join("summary.json"),
+        r#"{"outputs": ["trajectory.csv"]}"#,
+    )
+    .expect("write");
     assert!(last_run(&out).is_empty());
     assert!(check(&out, &["trajectory.csv"]).is_err());
 }

@@ -4,6 +4,7 @@
 
 use super::rigid::{self, Iso, Mat3};
 use crate::model::PExpr;
+use crate::model::exact::MAX_EXACT_DIGITS;
 use crate::model::frame::{quarter_turn_expr, quarter_turns};
 
 /// A number: its value, and its text when it is the URDF's own decimal (with a leading `-`
@@ -48,6 +49,18 @@ impl Num {
         let digits = unsigned.strip_prefix('-').unwrap_or(unsigned);
         let text = if !is_decimal(digits) {
             None
+        } else if digits
+            .bytes()
+            .take_while(|b| *b != b'e' && *b != b'E')
+            .filter(u8::is_ascii_digit)
+            .count() as u64
+            > MAX_EXACT_DIGITS
+        {
+            // Kept exact, it would make every derivation with it crawl.
+            return Err(format!(
+                "`{}` has over {MAX_EXACT_DIGITS} digits: write it with fewer",
+                short(token)
+            ));
         } else if value == 0.0 {
             Some(digits.to_owned())
         } else {
@@ -276,6 +289,9 @@ mod tests {
         assert!(Num::parse("NaN").is_err());
         assert!(Num::parse("1e999").is_err());
         assert!(Num::parse("0x10").is_err());
+        let long = format!("0.{}", "3".repeat(1000));
+        assert!(Num::parse(&long).unwrap_err().contains("over 1000 digits"));
+        assert!(Num::parse(&long[..1000]).is_ok());
         assert_eq!(
             Num::parse("-0.25").unwrap().expr(),
             PExpr::Neg(Box::new(PExpr::Num("0.25".into())))
