@@ -1,9 +1,10 @@
 //! Issue 11: no input crashes the command line, however long or deep; closed pipes end
-//! quietly; messages show only the start of a huge expression.
+//! quietly; messages show only the start of a huge expression. Issue 18: exact constants
+//! too large to derive with are errors at their position, not minutes of work.
 
 mod common;
 
-use common::{TempDir, robot_sim};
+use common::{TempDir, robot_sim, robot_sim_within};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -151,6 +152,84 @@ fn deep_model_expressions_are_errors_that_show_only_their_start() {
         );
         // One "error:", not "robot-sim: error: ...: error:".
         assert_eq!(err.matches("error:").count(), 1, "{err}");
+    }
+}
+
+#[test]
+fn exact_constants_too_large_to_derive_with_are_errors_at_their_position() {
+    let dir = TempDir::created("exact-size");
+    let q = ["--q", "0.1,0.2", "--qd", "0,0"];
+    for (name, a, phrase) in [
+        (
+            "prod5000.toml",
+            vec!["1.0000001"; 5_000].join("*"),
+            "exact constant too large (over 1000 digits)",
+        ),
+        (
+            "prod50000.toml",
+            vec!["1.0000001"; 50_000].join("*"),
+            "exact constant too large (over 1000 digits)",
+        ),
+        (
+            "pow.toml",
+            "((1.0000001^64)^64)^64".to_owned(),
+            "exact constant too large",
+        ),
+        (
+            "terms.toml",
+            "(a1 + a2 + m1 + m2 + g + b1 + b2 + c1 + c2)^64".to_owned(),
+            "expands to over 10000 terms",
+        ),
+        (
+            "digits.toml",
+            format!("0.{}", "3".repeat(10_000)),
+            "has over 1000 digits",
+        ),
+    ] {
+        let m = model_with_a(&dir, name, &a);
+        let mut args = vec!["eval", s(&m)];
+        args.extend(q);
+        // A guard against a hang (5,000 factors took 78 s before the bound), not a timing.
+        let (code, _, err) = robot_sim_within(&args, 30);
+        assert_eq!(code, 2, "{name}: {err}");
+        // joint 1's `a`, on line 32 of the lecture's file, its value at column 5.
+        let at = format!("{}:32:5: `a` of joint 1: ", m.display());
+        assert!(err.contains(&at), "{name}: {err}");
+        assert!(err.contains(phrase), "{name}: {err}");
+        assert!(err.len() < 600, "{name}: {} bytes", err.len());
+    }
+}
+
+#[test]
+fn command_line_numbers_are_evaluated_in_floating_point_and_shown_short() {
+    let prod = vec!["1.0000001"; 5_000].join("*");
+    let digits = format!("0.{}", "3".repeat(10_000));
+    let deep = format!("{}1{}", "(".repeat(60_000), ")".repeat(60_000));
+    // No exact arithmetic on these: a long product or decimal is just a number.
+    for q in [format!("{prod},0"), format!("{digits},0")] {
+        let (code, _, err) = robot_sim_within(
+            &["eval", "models/planar_2r.toml", "--q", &q, "--qd", "0,0"],
+            30,
+        );
+        assert_eq!(code, 0, "{err}");
+    }
+    for (flag, value, phrase) in [
+        ("--q", format!("{deep},0"), "nested more than 200 levels"),
+        ("--set", "m1=1.1^100000".to_owned(), "not finite"),
+        ("--set", format!("m1={deep}"), "nested more than 200 levels"),
+    ] {
+        let mut args = vec!["eval", "models/planar_2r.toml", "--qd", "0,0", flag, &value];
+        if flag != "--q" {
+            args.extend(["--q", "0,0"]);
+        }
+        let (code, _, err) = robot_sim_within(&args, 30);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(phrase), "{err}");
+        assert!(
+            err.len() < 400,
+            "the message echoes the text: {} bytes",
+            err.len()
+        );
     }
 }
 

@@ -279,10 +279,11 @@ fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
     let dir = TempDir::created("sigint");
     let out = used_folder(&dir);
     let before = snapshot(&out);
-    for (command, signal) in [
-        ("simulate", libc::SIGINT),
-        ("simulate", libc::SIGTERM),
-        ("track", libc::SIGINT),
+    // Long runs (track's dt is 1 ms, and it takes at most 10^7 steps).
+    for (command, duration, signal) in [
+        ("simulate", "40000", libc::SIGINT),
+        ("simulate", "40000", libc::SIGTERM),
+        ("track", "9000", libc::SIGINT),
     ] {
         let child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
             .args([
@@ -291,7 +292,7 @@ fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
                 s(&out),
                 "--no-plots",
                 "--duration",
-                "40000",
+                duration,
             ])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .stdout(Stdio::null())

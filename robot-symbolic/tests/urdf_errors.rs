@@ -164,7 +164,10 @@ fn a_number_of_thousands_of_digits_is_an_error_at_its_position() {
         None,
         6,
         18,
-        &["`xyz` of joint `j`", "has over 1000 digits: write it with fewer"],
+        &[
+            "`xyz` of joint `j`",
+            "has over 1000 digits: write it with fewer",
+        ],
     );
     let fine = format!("0.{}", "3".repeat(900));
     let src = two_links(

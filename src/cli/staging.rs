@@ -226,7 +226,13 @@ impl Staging {
             }
         }
         let previous = self.dir.join(PREVIOUS);
-        fs::create_dir(&previous).map_err(|e| self.failed(PREVIOUS, e))?;
+        fs::create_dir(&previous).map_err(|e| {
+            CliError::output(format!(
+                "cannot create `{}`: {e}; `{}` is left as it was",
+                previous.display(),
+                self.out.display()
+            ))
+        })?;
         let (mut moved, mut placed) = (Vec::new(), Vec::new());
         let mut failure = None;
         for &name in &aside {

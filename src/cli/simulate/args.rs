@@ -51,7 +51,8 @@ pub struct SimulateArgs {
     /// Override a model parameter (repeatable), e.g. `--set g=0 --set m2=1.5`.
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
-    /// Output directory, created if missing.
+    /// Output directory, created if missing; only the files robot-sim wrote there are
+    /// replaced.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
     /// Write only trajectory.csv and summary.json.

@@ -2,7 +2,9 @@
 //!
 //! Every setting is validated before anything runs or is written: bad input is a one-line
 //! error naming the flag or the scenario file's line and column (exit code 2), and `--out`
-//! is not even created. A run that fails while running (blow-up, forward dynamics without
+//! is not even created; an output whose place in `--out` holds something robot-sim did not
+//! write (a directory of the user's named `energy.png`) is an error then too, before the
+//! run, with exit code 1 ([`super::staging`]). A run that fails while running (blow-up, forward dynamics without
 //! an answer, a torque expression failing at some t, rk45 giving up) writes nothing
 //! either: its error, with the time and step, goes to stderr and the exit code is 1.
 //!

@@ -100,7 +100,8 @@ pub struct TrackArgs {
     /// Velocity scale of smooth friction [default: 0.01].
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub friction_scale: Option<String>,
-    /// Output directory, created if missing.
+    /// Output directory, created if missing; only the files robot-sim wrote there are
+    /// replaced.
     #[arg(long, value_name = "DIR", default_value = "out/track")]
     pub out: PathBuf,
     /// Write only trajectory.csv and summary.json.
