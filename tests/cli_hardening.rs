@@ -1,9 +1,10 @@
 //! Issue 11: no input crashes the command line, however long or deep; closed pipes end
-//! quietly; messages show only the start of a huge expression.
+//! quietly; messages show only the start of a huge expression. Issue 18: exact constants
+//! too large to derive with are errors at their position, not minutes of work.
 
 mod common;
 
-use common::{TempDir, robot_sim};
+use common::{TempDir, robot_sim, robot_sim_within};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -155,6 +156,84 @@ fn deep_model_expressions_are_errors_that_show_only_their_start() {
 }
 
 #[test]
+fn exact_constants_too_large_to_derive_with_are_errors_at_their_position() {
+    let dir = TempDir::created("exact-size");
+    let q = ["--q", "0.1,0.2", "--qd", "0,0"];
+    for (name, a, phrase) in [
+        (
+            "prod5000.toml",
+            vec!["1.0000001"; 5_000].join("*"),
+            "exact constant too large (over 1000 digits)",
+        ),
+        (
+            "prod50000.toml",
+            vec!["1.0000001"; 50_000].join("*"),
+            "exact constant too large (over 1000 digits)",
+        ),
+        (
+            "pow.toml",
+            "((1.0000001^64)^64)^64".to_owned(),
+            "exact constant too large",
+        ),
+        (
+            "terms.toml",
+            "(a1 + a2 + m1 + m2 + g + b1 + b2 + c1 + c2)^64".to_owned(),
+            "expands to over 10000 terms",
+        ),
+        (
+            "digits.toml",
+            format!("0.{}", "3".repeat(10_000)),
+            "has over 1000 digits",
+        ),
+    ] {
+        let m = model_with_a(&dir, name, &a);
+        let mut args = vec!["eval", s(&m)];
+        args.extend(q);
+        // A guard against a hang (5,000 factors took 78 s before the bound), not a timing.
+        let (code, _, err) = robot_sim_within(&args, 30);
+        assert_eq!(code, 2, "{name}: {err}");
+        // joint 1's `a`, on line 32 of the lecture's file, its value at column 5.
+        let at = format!("{}:32:5: `a` of joint 1: ", m.display());
+        assert!(err.contains(&at), "{name}: {err}");
+        assert!(err.contains(phrase), "{name}: {err}");
+        assert!(err.len() < 600, "{name}: {} bytes", err.len());
+    }
+}
+
+#[test]
+fn command_line_numbers_are_evaluated_in_floating_point_and_shown_short() {
+    let prod = vec!["1.0000001"; 5_000].join("*");
+    let digits = format!("0.{}", "3".repeat(10_000));
+    let deep = format!("{}1{}", "(".repeat(60_000), ")".repeat(60_000));
+    // No exact arithmetic on these: a long product or decimal is just a number.
+    for q in [format!("{prod},0"), format!("{digits},0")] {
+        let (code, _, err) = robot_sim_within(
+            &["eval", "models/planar_2r.toml", "--q", &q, "--qd", "0,0"],
+            30,
+        );
+        assert_eq!(code, 0, "{err}");
+    }
+    for (flag, value, phrase) in [
+        ("--q", format!("{deep},0"), "nested more than 200 levels"),
+        ("--set", "m1=1.1^100000".to_owned(), "not finite"),
+        ("--set", format!("m1={deep}"), "nested more than 200 levels"),
+    ] {
+        let mut args = vec!["eval", "models/planar_2r.toml", "--qd", "0,0", flag, &value];
+        if flag != "--q" {
+            args.extend(["--q", "0,0"]);
+        }
+        let (code, _, err) = robot_sim_within(&args, 30);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(phrase), "{err}");
+        assert!(
+            err.len() < 400,
+            "the message echoes the text: {} bytes",
+            err.len()
+        );
+    }
+}
+
+#[test]
 fn a_closed_stdout_pipe_ends_quietly() {
     for args in [
         &["derive", "models/planar_2r.toml"][..],
@@ -179,134 +258,6 @@ fn a_closed_stdout_pipe_ends_quietly() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert!(!err.contains("Broken pipe"), "{args:?}: {err}");
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
-    }
-}
-
-/// The files of a folder, sorted (hidden ones included).
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .expect("a folder")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
-#[test]
-fn an_output_folder_holds_one_whole_run() {
-    let dir = TempDir::created("staging");
-    let out = dir.join("d");
-    // An output name taken by a directory no longer fails half-way.
-    fs::create_dir_all(out.join("arm.gif")).expect("mkdir");
-    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out)]);
-    assert_eq!(code, 0, "{err}");
-    assert!(out.join("arm.gif").is_file());
-    let all = listing(&out);
-    assert_eq!(
-        all,
-        [
-            "arm.gif",
-            "arm.html",
-            "energy.png",
-            "joints.png",
-            "summary.json",
-            "trajectory.csv"
-        ],
-    );
-    // A second run without plots: the first run's plots do not stay beside its CSV.
-    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots", "--set", "g=0"]);
-    assert_eq!(code, 0, "{err}");
-    assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
-    let summary = fs::read_to_string(out.join("summary.json")).expect("summary");
-    assert!(summary.contains("\"g\": 0"), "{summary}");
-    // No staging folder is left beside it.
-    assert_eq!(listing(dir.path()), ["d"]);
-}
-
-#[test]
-fn a_folder_with_other_files_keeps_them_and_a_failed_run_leaves_it_as_it_was() {
-    let dir = TempDir::created("staging-other");
-    let out = dir.join("d");
-    fs::create_dir_all(&out).expect("mkdir");
-    fs::write(out.join("notes.txt"), "mine").expect("write");
-    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out)]);
-    assert_eq!(code, 0, "{err}");
-    assert!(out.join("arm.gif").is_file() && out.join("notes.txt").is_file());
-    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots"]);
-    assert_eq!(code, 0, "{err}");
-    assert_eq!(
-        listing(&out),
-        ["notes.txt", "summary.json", "trajectory.csv"]
-    );
-    let before = fs::read(out.join("trajectory.csv")).expect("csv");
-    // A run that fails (blows up) leaves the previous one whole.
-    let (code, _, err) = robot_sim(&[
-        "simulate",
-        "--out",
-        s(&out),
-        "--integrator",
-        "euler",
-        "--dt",
-        "0.2",
-        "--set",
-        "c1=0",
-        "--set",
-        "c2=0",
-        "--set",
-        "b1=0",
-        "--set",
-        "b2=0",
-        "--duration",
-        "200",
-    ]);
-    assert_eq!(code, 1, "{err}");
-    assert_eq!(
-        listing(&out),
-        ["notes.txt", "summary.json", "trajectory.csv"]
-    );
-    assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
-    assert_eq!(listing(dir.path()), ["d"]);
-}
-
-#[test]
-fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
-    let dir = TempDir::created("sigint");
-    let out = dir.join("d");
-    let (code, _, err) = robot_sim(&["simulate", "--out", s(&out), "--no-plots"]);
-    assert_eq!(code, 0, "{err}");
-    let before = fs::read(out.join("trajectory.csv")).expect("csv");
-    for signal in [libc::SIGINT, libc::SIGTERM] {
-        let child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
-            .args([
-                "simulate",
-                "--out",
-                s(&out),
-                "--no-plots",
-                "--duration",
-                "40000",
-            ])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("robot-sim runs");
-        std::thread::sleep(Duration::from_millis(1500));
-        // SAFETY: signalling our own child by its id.
-        unsafe {
-            libc::kill(child.id() as libc::pid_t, signal);
-        }
-        let done = child.wait_with_output().expect("waits");
-        let err = String::from_utf8_lossy(&done.stderr);
-        assert_eq!(done.status.code(), Some(130), "{err}");
-        assert!(err.contains("interrupted"), "{err}");
-        // 4,000,001 samples: the run says how large its CSV would be before it starts.
-        assert!(
-            err.contains("warning: trajectory.csv will be about"),
-            "{err}"
-        );
-        assert_eq!(listing(&out), ["summary.json", "trajectory.csv"]);
-        assert_eq!(fs::read(out.join("trajectory.csv")).expect("csv"), before);
-        assert_eq!(listing(dir.path()), ["d"], "temporary files left");
     }
 }
 

@@ -38,6 +38,7 @@
 mod check;
 mod decimal;
 mod diag;
+pub mod exact;
 pub mod frame;
 mod pexpr;
 mod schema;
