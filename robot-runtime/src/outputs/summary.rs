@@ -280,6 +280,8 @@ pub struct TrackSummary {
     pub final_state: FinalState,
     /// How well the arm followed.
     pub tracking: Tracking,
+    /// The joint limits, the impacts on the stops and the limits left.
+    pub limits: Limits,
     /// The GIF, if plots were written.
     pub gif: Option<GifInfo>,
     /// The page, if plots were written.

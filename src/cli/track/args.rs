@@ -105,6 +105,12 @@ pub struct TrackArgs {
     /// Velocity scale of smooth friction [default: 0.01].
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub friction_scale: Option<String>,
+    /// The joints' position limits: `stop` (joint stops: a plastic impact at contact, then
+    /// the joint rests on the stop while pushed into it; the default when the model declares
+    /// position limits) or `report` (no stops). Under `stop` the move's points must lie
+    /// within the ranges.
+    #[arg(long, value_name = "MODE")]
+    pub limits: Option<String>,
     /// Output directory, created if missing; only the files robot-sim wrote there are
     /// replaced.
     #[arg(long, value_name = "DIR", default_value = "out/track")]

@@ -4,6 +4,7 @@
 use super::args::TrackArgs;
 use super::default_move::{default_move, describe};
 use crate::cli::args::{CliError, list, number};
+use crate::cli::limits::{self, Mode};
 use crate::cli::scenario::Located;
 use crate::cli::settings::{self, joint_values, num, pick, positive};
 use crate::cli::target::{Target, target};
@@ -42,6 +43,8 @@ pub(super) struct Plan {
     pub(super) move_time: f64,
     pub(super) profile: Shape,
     pub(super) limits: Option<(Vec<f64>, Vec<f64>)>,
+    /// What the joints' position limits are (joint stops or only reported).
+    pub(super) stops: Mode,
     pub(super) law: Law,
     pub(super) kp: Vec<f64>,
     pub(super) kd: Vec<f64>,
@@ -177,6 +180,12 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
     };
     let default_note = (!defaults.lecture && (from_default || to_default))
         .then(|| describe(&from, &to, from_default, to_default));
+    let stops_flag = pick(a.limits.clone(), "--limits", &scen.limits);
+    let stops = limits::mode(
+        stops_flag.as_ref().map(|(v, at)| (v.as_str(), at.as_str())),
+        &target.model,
+    )?;
+    let from = limits::initial_positions(&target.model, stops, from, !from_default, "--from")?;
     let via = if a.via.is_empty() {
         let mut out = Vec::new();
         for l in &scen.via {
@@ -196,6 +205,12 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
             .map(|t| list(t, n, "--via"))
             .collect::<Result<Vec<_>, _>>()?
     };
+    if stops == Mode::Stop {
+        let points = std::iter::once(("--to", &to)).chain(via.iter().map(|v| ("--via", v)));
+        for (what, point) in points {
+            within_ranges(&target, point, what)?;
+        }
+    }
     let kp = per_joint(&a.kp, "--kp", &scen.kp, n, Some(DEFAULT_KP))?.unwrap_or_default();
     let kd = per_joint(&a.kd, "--kd", &scen.kd, n, Some(DEFAULT_KD))?.unwrap_or_default();
     check_sign(&kp, "--kp", false)?;
@@ -254,6 +269,7 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         move_time,
         profile,
         limits,
+        stops,
         law,
         kp,
         kd,
@@ -264,6 +280,22 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         out,
         plots: !a.no_plots,
     })
+}
+
+/// A point of the move within every joint's range (under joint stops the arm cannot reach
+/// beyond; a desired path there would only push it into its stops).
+fn within_ranges(target: &Target, point: &[f64], what: &str) -> Result<(), CliError> {
+    let ranges = limits::ranges(&target.model);
+    for ((q, (lo, hi)), j) in point.iter().zip(ranges).zip(&target.model.joints) {
+        if *q < lo || *q > hi {
+            return Err(CliError::input(format!(
+                "{what}: joint {} at {q} is outside its range [{lo}, {hi}] (the joints stop at \
+                 their limits: --limits report takes no stops)",
+                j.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The settings typed by the joint count.
@@ -294,7 +326,8 @@ pub(super) fn prepare<const N: usize>(p: &Plan) -> Result<Prepared<N>, CliError>
     } else {
         Profile::point_to_point(p.profile, from, to, 0.0, p.move_time).map_err(bad)?
     };
-    let config = p.config.with_initial_state(from, SVector::zeros());
+    let mut config = p.config.with_initial_state(from, SVector::zeros());
+    config.stops = limits::stops(&p.target.model, p.stops);
     config
         .validate()
         .map_err(|e| CliError::input(format!("invalid simulation settings: {e}")))?;

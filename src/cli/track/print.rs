@@ -3,6 +3,7 @@
 
 use super::plan::Plan;
 use crate::cli::dispatch::Equations;
+use crate::cli::limits;
 use crate::cli::screen::{fmt_vec, units};
 use robot_sim::control::TrackingStats;
 use robot_sim::nalgebra::SVector;
@@ -83,5 +84,8 @@ pub(super) fn report<const N: usize>(
         e(&stats.final_error)
     );
     say!("max |torque|: {}", fmt_vec(&v(&stats.max_torque), dof));
+    if let Some(line) = limits::hits_line(&p.target.model, traj) {
+        say!("{line}");
+    }
     say!("wrote to {}/: {}", p.out.display(), written.join(", "));
 }

@@ -239,6 +239,12 @@ fn summary<const N: usize, D>(
         samples: run.traj.len(),
         final_state: final_state(last, run.traj.dof()),
         tracking: stats.clone().into(),
+        limits: crate::cli::limits::summary(
+            model,
+            p.stops,
+            run.traj,
+            &crate::cli::limits::check(model, run.traj, run.traj.dof()),
+        ),
         gif,
         html,
         outputs: file_names(written),
