@@ -164,51 +164,70 @@ pub fn impact<const N: usize, D: Dynamics<N> + ?Sized>(
         });
     };
     let m_inv = chol.inverse();
-    // At most one joint leaves the set per round: the loop ends.
+    // The velocities after the impulses that stop every joint of `set`, and those impulses.
+    let solve =
+        |set: &[(usize, StopSide)]| -> Result<(SVector<f64, N>, DVector<f64>), DynamicsError> {
+            let k = set.len();
+            // E^T M^-1 E p = -E^T qd-.
+            let a = DMatrix::from_fn(k, k, |r, c| m_inv[(set[r].0, set[c].0)]);
+            let b = DVector::from_fn(k, |r, _| -qd[set[r].0]);
+            let p = match a.clone().cholesky() {
+                Some(c) => c.solve(&b),
+                None => a
+                    .lu()
+                    .solve(&b)
+                    .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+                        q: q.iter().copied().collect(),
+                    })?,
+            };
+            let mut out = *qd;
+            for (r, &(j, _)) in set.iter().enumerate() {
+                for i in 0..N {
+                    out[i] += m_inv[(i, j)] * p[r];
+                }
+            }
+            for &(j, _) in set {
+                out[j] = 0.0;
+            }
+            Ok((out, p))
+        };
+    // Joints kept in the impact although their impulse pulls: they would leave their stop
+    // slower than STOP_BAND, and a joint that the others' impacts kick off its stop at a
+    // crawl, only to be pushed straight back, would kick them off in turn, forever.
+    let mut kept = vec![false; N];
+    // Each round drops one joint or keeps one for good: the loop ends.
     loop {
         if set.is_empty() {
             return Ok(*qd);
         }
-        // E^T M^-1 E p = -E^T qd-: the impulses that stop every joint of the set.
-        let k = set.len();
-        let a = DMatrix::from_fn(k, k, |r, c| m_inv[(set[r].0, set[c].0)]);
-        let b = DVector::from_fn(k, |r, _| -qd[set[r].0]);
-        let p = match a.clone().cholesky() {
-            Some(c) => c.solve(&b),
-            None => a
-                .lu()
-                .solve(&b)
-                .ok_or_else(|| DynamicsError::NotPositiveDefinite {
-                    q: q.iter().copied().collect(),
-                })?,
-        };
+        let (out, p) = solve(&set)?;
         // A stop pushes: an impulse of the wrong sign means that joint separates.
-        let worst = (0..k)
+        let worst = (0..set.len())
+            .filter(|&r| !kept[set[r].0])
             .map(|r| (r, -p[r] * set[r].1.push()))
             .filter(|&(_, pull)| pull > 0.0)
             .max_by(|x, y| x.1.total_cmp(&y.1));
-        if let Some((r, _)) = worst {
-            set.swap_remove(r);
-            continue;
-        }
-        let mut out = *qd;
-        for (r, &(j, _)) in set.iter().enumerate() {
-            for i in 0..N {
-                out[i] += m_inv[(i, j)] * p[r];
+        let Some((r, _)) = worst else {
+            if !out.iter().all(|x| x.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "velocities after a joint-stop impact",
+                    values: out.iter().copied().collect(),
+                });
             }
+            return Ok(out);
+        };
+        let dropped = set.swap_remove(r);
+        let (without, _) = solve(&set)?;
+        if without[dropped.0].abs() <= STOP_BAND {
+            kept[dropped.0] = true;
+            set.push(dropped);
         }
-        for &(j, _) in &set {
-            out[j] = 0.0;
-        }
-        if !out.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite {
-                what: "velocities after a joint-stop impact",
-                values: out.iter().copied().collect(),
-            });
-        }
-        return Ok(out);
     }
 }
+
+/// Speed (rad/s or m/s) below which a joint an impact would pull off its stop stays on it
+/// (the forces then decide whether it leaves, as for any joint resting on a stop).
+pub const STOP_BAND: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {
