@@ -314,6 +314,11 @@ mod tests {
         // Joint 1 alone: qd0+ = (M^-1)_01 p with p = -2 / (M^-1)_11 < 0, so
         // qd0+ = -M_01/M_00 * (-2) = +0.8 > 0: away from the lower stop, so it separates.
         assert!((after[0] - 0.8).abs() < 1e-14, "{after}");
+        // The same at a crawl: joint 0 would leave at 0.4 * 1e-7 m/s, below STOP_BAND, so it
+        // stays on its stop with joint 1 (the forces decide the rest).
+        let qd = SVector::from([0.0, 1e-7]);
+        let after = impact(&Frozen, &s, &q, &qd, &[(1, StopSide::Upper)]).unwrap();
+        assert_eq!(after, SVector::from([0.0, 0.0]));
         // Pushing it into its stop instead keeps it there.
         let q = SVector::from([-1.0, -1.0]);
         let qd = SVector::from([0.0, -2.0]);
