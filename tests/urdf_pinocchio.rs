@@ -5,6 +5,9 @@
 //! Pinocchio's rnea and aba know no friction; the URDFs' `<dynamics damping friction>` are
 //! added here from the fixture's own copy of them (b qd + c sign(qd)), independently of the
 //! model. Both strategies (closed form where it is derived, recursion) are checked.
+//!
+//! Both sides read the literal files (an rpy angle is the number written), so they compute
+//! the same exact expressions and differ by rounding only: the tolerances are tight.
 
 use robot_sim::symbolic::ParamMode;
 use robot_sim::symbolic::codegen::{Program, Strategy, choose};
@@ -19,10 +22,18 @@ const FIXTURES: &[&str] = &[
     "xarm7",
     "lumping",
     "axes_test",
+    "so100",
+    "ur10_robot",
+    "kinova",
+    "z1",
+    "tiago_pro",
 ];
 
-/// Pinocchio's figures are compared to 1e-9, relative to 1 or to the figure's size.
-const TOL: f64 = 1e-9;
+/// Bound on `rel` for M, V, g, C, F, rnea, the ee pose and the Jacobian.
+const TOL: f64 = 1e-12;
+/// Bound on `rel` of qdd divided by cond(M): solving with M amplifies rounding by up to
+/// its condition number (2-norm, of Pinocchio's M), which reaches 1e4..1e5 on these arms.
+const QDD_TOL: f64 = 1e-13;
 
 fn repo(p: &str) -> String {
     format!("{}/{p}", env!("CARGO_MANIFEST_DIR"))
@@ -54,15 +65,52 @@ fn run(p: &Program, params: &[f64], q: &[f64], qd: &[f64], u: &[f64]) -> Vec<f64
     out
 }
 
-fn close(what: &str, ours: &[f64], theirs: &[f64]) -> f64 {
-    assert_eq!(ours.len(), theirs.len(), "{what}: lengths");
-    let mut worst = 0.0_f64;
+/// The relative difference of a quantity (a vector, or a matrix as its entries):
+/// `max_k |ours_k - theirs_k| / max(1, max_k |theirs_k|)`, and the worst k. The scale is the
+/// quantity's largest entry, not each entry's own size, so an entry that is 0 in exact
+/// arithmetic (rounding noise on both sides) does not count as a large relative error.
+fn rel(ours: &[f64], theirs: &[f64]) -> (f64, usize) {
+    assert_eq!(ours.len(), theirs.len(), "lengths");
+    let scale = theirs.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+    let (mut worst, mut at) = (0.0_f64, 0);
     for (k, (a, b)) in ours.iter().zip(theirs).enumerate() {
-        let err = (a - b).abs() / b.abs().max(1.0);
-        worst = worst.max(err);
-        assert!(err <= TOL, "{what}[{k}]: ours {a}, Pinocchio {b}");
+        let err = (a - b).abs() / scale;
+        if err > worst {
+            (worst, at) = (err, k);
+        }
     }
-    worst
+    (worst, at)
+}
+
+/// The worst `rel` per quantity over a fixture's states, and where it was.
+#[derive(Default)]
+struct Worst(Vec<(&'static str, f64, String)>);
+
+impl Worst {
+    /// Asserts `rel(ours, theirs) / per <= tol` and keeps the worst: `per` is 1, or cond(M)
+    /// for qdd.
+    fn check(&mut self, what: &'static str, at: &str, ours: &[f64], theirs: &[f64], per: f64) {
+        let state = at.rsplit(' ').next().unwrap_or_default();
+        let (err, k) = rel(ours, theirs);
+        let (err, tol) = (err / per, if per == 1.0 { TOL } else { QDD_TOL });
+        assert!(
+            err <= tol,
+            "{at} {what}[{k}]: ours {}, Pinocchio {}, relative difference {err:.2e} > {tol:.0e}",
+            ours[k],
+            theirs[k]
+        );
+        match self.0.iter_mut().find(|w| w.0 == what) {
+            Some(w) if err > w.1 => (w.1, w.2) = (err, format!("state {state}[{k}]")),
+            Some(_) => {}
+            None => self.0.push((what, err, format!("state {state}[{k}]"))),
+        }
+    }
+}
+
+/// cond(M) in the 2-norm: M is symmetric positive definite.
+fn cond(m: &[f64], n: usize) -> f64 {
+    let ev = robot_sim::nalgebra::DMatrix::from_row_slice(n, n, m).symmetric_eigenvalues();
+    ev.max() / ev.min()
 }
 
 fn sign(x: f64) -> f64 {
@@ -75,7 +123,7 @@ fn sign(x: f64) -> f64 {
     }
 }
 
-fn check(name: &str, strategy: Strategy) -> f64 {
+fn check(name: &str, strategy: Strategy) {
     let text = std::fs::read_to_string(repo(&format!("tests/fixtures/urdf/{name}.json"))).unwrap();
     let fx: Value = serde_json::from_str(&text).unwrap();
     let urdf = repo(fx["urdf"].as_str().unwrap());
@@ -104,7 +152,7 @@ fn check(name: &str, strategy: Strategy) -> f64 {
     let choice = choose(&model, &ParamMode::Symbolic, strategy).unwrap();
     let (ps, kin) = (&choice.programs, &choice.kinematics);
     let params: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-    let mut worst = 0.0_f64;
+    let mut worst = Worst::default();
     for (s, st) in fx["states"].as_array().unwrap().iter().enumerate() {
         let at = format!("{name} ({strategy:?}) state {s}");
         let (q, qd, qdd, tau) = (
@@ -117,66 +165,50 @@ fn check(name: &str, strategy: Strategy) -> f64 {
             .map(|i| damping[i] * qd[i] + friction[i] * sign(qd[i]))
             .collect();
         let r = |p: &Program, u: &[f64]| run(p, &params, &q, &qd, u);
-        worst = worst.max(close(
-            &format!("{at} M"),
-            &r(&ps.mass_matrix, &[]),
-            &matf(&st["M"]),
-        ));
-        worst = worst.max(close(
-            &format!("{at} V"),
-            &r(&ps.other_effects, &[]),
-            &vecf(&st["V"]),
-        ));
-        worst = worst.max(close(
-            &format!("{at} g"),
-            &r(&ps.gravity, &[]),
-            &vecf(&st["g"]),
-        ));
-        worst = worst.max(close(
-            &format!("{at} C"),
-            &r(&ps.coriolis_matrix, &[]),
-            &matf(&st["C"]),
-        ));
-        worst = worst.max(close(&format!("{at} F"), &r(&ps.friction, &[]), &fric));
+        let m = matf(&st["M"]);
+        let mut w = |what, ours: &[f64], theirs: &[f64]| worst.check(what, &at, ours, theirs, 1.0);
+        w("M", &r(&ps.mass_matrix, &[]), &m);
+        w("V", &r(&ps.other_effects, &[]), &vecf(&st["V"]));
+        w("g", &r(&ps.gravity, &[]), &vecf(&st["g"]));
+        w("C", &r(&ps.coriolis_matrix, &[]), &matf(&st["C"]));
+        w("F", &r(&ps.friction, &[]), &fric);
         let id: Vec<f64> = r(&ps.inverse_dynamics, &qdd)
             .iter()
             .zip(&fric)
             .map(|(t, f)| t - f)
             .collect();
-        worst = worst.max(close(&format!("{at} rnea"), &id, &vecf(&st["rnea"])));
+        w("rnea", &id, &vecf(&st["rnea"]));
+        let pose = r(&kin.end_effector_pose, &[]);
+        let mut want = matf(&st["ee_rotation"]);
+        want.extend(vecf(&st["ee_position"]));
+        w("pose", &pose, &want);
+        // The dynamics programs' own end-effector pose is the same frame.
+        w("pose (dynamics)", &r(&ps.end_effector_pose, &[]), &want);
+        w("J", &r(&kin.jacobian, &[]), &matf(&st["jacobian"]));
         let with_friction: Vec<f64> = tau.iter().zip(&fric).map(|(t, f)| t + f).collect();
         let fd = r(&ps.forward_dynamics, &with_friction);
-        worst = worst.max(close(&format!("{at} aba"), &fd[..n], &vecf(&st["aba"])));
-        let pose = r(&kin.end_effector_pose, &[]);
-        worst = worst.max(close(
-            &format!("{at} ee rotation"),
-            &pose[..9],
-            &matf(&st["ee_rotation"]),
-        ));
-        worst = worst.max(close(
-            &format!("{at} ee position"),
-            &pose[9..12],
-            &vecf(&st["ee_position"]),
-        ));
-        // The dynamics programs' own end-effector pose is the same frame.
-        close(
-            &format!("{at} ee pose (dynamics)"),
-            &r(&ps.end_effector_pose, &[]),
-            &pose,
-        );
-        worst = worst.max(close(
-            &format!("{at} J"),
-            &r(&kin.jacobian, &[]),
-            &matf(&st["jacobian"]),
-        ));
+        worst.check("qdd/cond(M)", &at, &fd[..n], &vecf(&st["aba"]), cond(&m, n));
     }
-    eprintln!("{name} ({strategy:?}): worst relative difference {worst:.1e}");
-    worst
+    let summary: Vec<String> = worst
+        .0
+        .iter()
+        .map(|(what, err, at)| format!("{what} {err:.1e} ({at})"))
+        .collect();
+    eprintln!(
+        "{name} ({strategy:?}): worst relative differences {}",
+        summary.join(", ")
+    );
 }
+
+/// Fixtures for which `Strategy::Auto` derives a closed form that takes minutes: so100 has 6
+/// joints and diagonal inertias, so Auto chooses the closed form, but every joint is
+/// twisted by an angle that is no multiple of pi/2 (1.57079, -1.8, -1). The recursion test
+/// covers them.
+const SLOW_CLOSED_FORM: &[&str] = &["so100"];
 
 #[test]
 fn every_shipped_urdf_agrees_with_pinocchio() {
-    for name in FIXTURES {
+    for name in FIXTURES.iter().filter(|n| !SLOW_CLOSED_FORM.contains(n)) {
         check(name, Strategy::Auto);
     }
 }
