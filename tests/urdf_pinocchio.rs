@@ -32,7 +32,7 @@ const FIXTURES: &[&str] = &[
 /// Bound on `rel` for M, V, g, C, F, rnea, the ee pose and the Jacobian.
 const TOL: f64 = 1e-12;
 /// Bound on `rel` of qdd divided by cond(M): solving with M amplifies rounding by up to
-/// its condition number (2-norm, of Pinocchio's M), which reaches 1e4..1e5 on these arms.
+/// its condition number (2-norm, of Pinocchio's M): up to 4e4 in these fixtures (TIAGo Pro).
 const QDD_TOL: f64 = 1e-13;
 
 fn repo(p: &str) -> String {
@@ -82,27 +82,42 @@ fn rel(ours: &[f64], theirs: &[f64]) -> (f64, usize) {
     (worst, at)
 }
 
-/// The worst `rel` per quantity over a fixture's states, and where it was.
+/// The worst `rel` per quantity over a fixture's states, and the state and entry where it was.
 #[derive(Default)]
-struct Worst(Vec<(&'static str, f64, String)>);
+struct Worst {
+    /// The fixture and strategy, for messages.
+    fixture: String,
+    /// The state being checked.
+    state: usize,
+    max: Vec<(&'static str, f64, String)>,
+}
 
 impl Worst {
-    /// Asserts `rel(ours, theirs) / per <= tol` and keeps the worst: `per` is 1, or cond(M)
-    /// for qdd.
-    fn check(&mut self, what: &'static str, at: &str, ours: &[f64], theirs: &[f64], per: f64) {
-        let state = at.rsplit(' ').next().unwrap_or_default();
+    /// Asserts `rel(ours, theirs) <= TOL`.
+    fn check(&mut self, what: &'static str, ours: &[f64], theirs: &[f64]) {
+        self.record(what, ours, theirs, 1.0, TOL);
+    }
+
+    /// Asserts `rel(ours, theirs) / cond <= QDD_TOL`.
+    fn check_qdd(&mut self, ours: &[f64], theirs: &[f64], cond: f64) {
+        self.record("qdd/cond(M)", ours, theirs, cond, QDD_TOL);
+    }
+
+    fn record(&mut self, what: &'static str, ours: &[f64], theirs: &[f64], per: f64, tol: f64) {
         let (err, k) = rel(ours, theirs);
-        let (err, tol) = (err / per, if per == 1.0 { TOL } else { QDD_TOL });
+        let err = err / per;
+        let at = format!("state {}[{k}]", self.state);
         assert!(
             err <= tol,
-            "{at} {what}[{k}]: ours {}, Pinocchio {}, relative difference {err:.2e} > {tol:.0e}",
+            "{} {at} {what}: ours {}, Pinocchio {}, relative difference {err:.2e} > {tol:.0e}",
+            self.fixture,
             ours[k],
             theirs[k]
         );
-        match self.0.iter_mut().find(|w| w.0 == what) {
-            Some(w) if err > w.1 => (w.1, w.2) = (err, format!("state {state}[{k}]")),
+        match self.max.iter_mut().find(|w| w.0 == what) {
+            Some(w) if err > w.1 => (w.1, w.2) = (err, at),
             Some(_) => {}
-            None => self.0.push((what, err, format!("state {state}[{k}]"))),
+            None => self.max.push((what, err, at)),
         }
     }
 }
@@ -152,9 +167,12 @@ fn check(name: &str, strategy: Strategy) {
     let choice = choose(&model, &ParamMode::Symbolic, strategy).unwrap();
     let (ps, kin) = (&choice.programs, &choice.kinematics);
     let params: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
-    let mut worst = Worst::default();
+    let mut worst = Worst {
+        fixture: format!("{name} ({strategy:?})"),
+        ..Worst::default()
+    };
     for (s, st) in fx["states"].as_array().unwrap().iter().enumerate() {
-        let at = format!("{name} ({strategy:?}) state {s}");
+        worst.state = s;
         let (q, qd, qdd, tau) = (
             vecf(&st["q"]),
             vecf(&st["qd"]),
@@ -166,7 +184,7 @@ fn check(name: &str, strategy: Strategy) {
             .collect();
         let r = |p: &Program, u: &[f64]| run(p, &params, &q, &qd, u);
         let m = matf(&st["M"]);
-        let mut w = |what, ours: &[f64], theirs: &[f64]| worst.check(what, &at, ours, theirs, 1.0);
+        let mut w = |what, ours: &[f64], theirs: &[f64]| worst.check(what, ours, theirs);
         w("M", &r(&ps.mass_matrix, &[]), &m);
         w("V", &r(&ps.other_effects, &[]), &vecf(&st["V"]));
         w("g", &r(&ps.gravity, &[]), &vecf(&st["g"]));
@@ -187,10 +205,10 @@ fn check(name: &str, strategy: Strategy) {
         w("J", &r(&kin.jacobian, &[]), &matf(&st["jacobian"]));
         let with_friction: Vec<f64> = tau.iter().zip(&fric).map(|(t, f)| t + f).collect();
         let fd = r(&ps.forward_dynamics, &with_friction);
-        worst.check("qdd/cond(M)", &at, &fd[..n], &vecf(&st["aba"]), cond(&m, n));
+        worst.check_qdd(&fd[..n], &vecf(&st["aba"]), cond(&m, n));
     }
     let summary: Vec<String> = worst
-        .0
+        .max
         .iter()
         .map(|(what, err, at)| format!("{what} {err:.1e} ({at})"))
         .collect();
@@ -200,10 +218,10 @@ fn check(name: &str, strategy: Strategy) {
     );
 }
 
-/// Fixtures for which `Strategy::Auto` derives a closed form that takes minutes: so100 has 6
-/// joints and diagonal inertias, so Auto chooses the closed form, but every joint is
-/// twisted by an angle that is no multiple of pi/2 (1.57079, -1.8, -1). The recursion test
-/// covers them.
+/// Fixtures whose `Strategy::Auto` closed form is too slow for a test: so100 has 6 joints
+/// and diagonal inertias, so Auto derives the closed form, but every joint is twisted by an
+/// angle that is no multiple of pi/2 (1.57079, -1.8, -1, 3.14158); `robot-sim eval` had not
+/// finished it after 2 min 45 s of CPU. The recursion test covers it.
 const SLOW_CLOSED_FORM: &[&str] = &["so100"];
 
 #[test]
