@@ -220,8 +220,8 @@ fn check(name: &str, strategy: Strategy) {
 
 /// Fixtures whose `Strategy::Auto` closed form is too slow for a test: so100 has 6 joints
 /// and diagonal inertias, so Auto derives the closed form, but every joint is twisted by an
-/// angle that is no multiple of pi/2 (1.57079, -1.8, -1, 3.14158); `robot-sim eval` had not
-/// finished it after 2 min 45 s of CPU. The recursion test covers it.
+/// angle that is no multiple of pi/2 (1.57079, -1.8, -1, 3.14158); `robot-sim eval` takes
+/// about 3 min of CPU to derive it. The recursion test covers it.
 const SLOW_CLOSED_FORM: &[&str] = &["so100"];
 
 #[test]
