@@ -227,6 +227,32 @@ impl<const N: usize> RuntimeModel<N> {
     /// ([`Dynamics::dof`] tells how many are real). One pipeline instantiated for, say,
     /// `N = 32` then runs every arm of 9 to 32 joints.
     pub fn padded(model: &Model) -> Result<Self, RuntimeModelError> {
+        Self::check_padded(model)?;
+        let choice = choose(model, &ParamMode::Symbolic, Strategy::Auto).map_err(|e| {
+            RuntimeModelError::Derivation {
+                model: model.name.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        Self::compile(model, &choice.programs)
+    }
+
+    /// [`RuntimeModel::padded`] from programs built from `model` with
+    /// [`ParamMode::Symbolic`] (e.g. by [`robot_symbolic::codegen::choose_within`]).
+    pub fn padded_from_programs(model: &Model, ps: &Programs) -> Result<Self, RuntimeModelError> {
+        Self::check_padded(model)?;
+        if ps.mass_matrix.dof() != model.joints.len() {
+            return Err(RuntimeModelError::WrongDof {
+                model: model.name.clone(),
+                expected: model.joints.len(),
+                got: ps.mass_matrix.dof(),
+            });
+        }
+        Self::compile(model, ps)
+    }
+
+    /// Whether `model` fits into `N` joints (padded).
+    fn check_padded(model: &Model) -> Result<(), RuntimeModelError> {
         let n = model.joints.len();
         if n == 0 || n > N {
             return Err(RuntimeModelError::WrongDof {
@@ -235,13 +261,7 @@ impl<const N: usize> RuntimeModel<N> {
                 got: n,
             });
         }
-        let choice = choose(model, &ParamMode::Symbolic, Strategy::Auto).map_err(|e| {
-            RuntimeModelError::Derivation {
-                model: model.name.clone(),
-                message: e.to_string(),
-            }
-        })?;
-        Self::compile(model, &choice.programs)
+        Ok(())
     }
 
     /// [`RuntimeModel::new`] with a chosen [`Strategy`].

@@ -2,10 +2,12 @@
 
 use super::args::CliError;
 use super::load_model_with;
+use super::strategy::{self, Instead, StrategyArg};
 use clap::{Args, ValueEnum};
+use robot_symbolic::codegen::budget::{Budget, Product, closed_form_within};
 use robot_symbolic::codegen::listing::listing;
-use robot_symbolic::codegen::{Strategy, choose};
-use robot_symbolic::{Equations, Method, ParamMode, report};
+use robot_symbolic::derive::Arm;
+use robot_symbolic::{Method, ParamMode, report};
 use std::path::PathBuf;
 
 /// Output formats of `derive`.
@@ -21,10 +23,6 @@ pub enum Format {
     /// assignments, with their operation counts; works for arms of any size.
     Program,
 }
-
-/// Most joints `derive` expands without `--expand`: a 9-joint spatial arm takes 3 s and
-/// 0.4 GB, each further joint about five times more.
-pub const DERIVE_MAX_DOF: usize = 9;
 
 /// Arguments of `derive`.
 #[derive(Args, Debug)]
@@ -48,9 +46,16 @@ pub struct DeriveArgs {
     /// Fold every parameter into its value.
     #[arg(long)]
     pub fold: bool,
-    /// Derive the expanded closed form even of an arm too large for it (slow).
+    /// Derive the expanded closed form whatever it costs: without it, a closed form that
+    /// would take more than ~10 s to derive is refused (text, LaTeX, JSON, and `--format
+    /// program --strategy closed-form`).
     #[arg(long)]
     pub expand: bool,
+    /// With `--format program`: how the programs are chosen, auto (per function the
+    /// cheaper of the closed form and the recursion, the closed form only where it is cheap
+    /// to derive), recursive or closed-form. The other formats print the closed form.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub strategy: StrategyArg,
 }
 
 /// Derivation method.
@@ -64,6 +69,11 @@ pub enum MethodArg {
 
 /// Runs `derive`.
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
+    if a.strategy == StrategyArg::Recursive && !matches!(a.format, Format::Program) {
+        return Err(CliError::input(
+            "--strategy recursive: the text, LaTeX and JSON formats print the expanded closed form; `--format program` prints the generated recursion",
+        ));
+    }
     let model = load_model_with(&a.model, a.tip.as_deref())?;
     let set = super::args::settings(&a.set)?;
     // --fold folds every parameter; --set alone substitutes only those it names.
@@ -78,9 +88,16 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         MethodArg::NewtonEuler => Method::NewtonEuler,
         MethodArg::Lagrange => Method::Lagrange,
     };
+    let shown = a.model.display().to_string();
     if let Format::Program = a.format {
-        let choice = choose(&model, &mode, Strategy::Auto)
-            .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
+        let choice = strategy::choose(
+            &model,
+            &mode,
+            a.strategy,
+            a.expand,
+            &shown,
+            Instead::OrExpand,
+        )?;
         let mut out = String::new();
         for (name, p) in choice.programs.named() {
             let how = if choice.closed_form.contains(&name) {
@@ -93,16 +110,16 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         }
         return super::print_stdout(&out);
     }
-    if model.joints.len() > DERIVE_MAX_DOF && !a.expand {
-        return Err(CliError::input(format!(
-            "{}: {} joints: the expanded closed form is too large to print (it grows about fivefold per spatial joint: 19 MB of text for 7, 39 MB for 9); \
-             `derive --format program` prints the generated recursion, `--expand` derives the closed form anyway",
-            a.model.display(),
-            model.joints.len()
-        )));
-    }
-    let eq = Equations::derive(&model, &mode, method)
-        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
+    let arm = Arm::new(&model, &mode).map_err(|e| CliError::input(format!("{shown}: {e}")))?;
+    let budget = (!a.expand).then_some(Budget::EXPLICIT);
+    let eq = closed_form_within(&arm, method, Product::Equations, budget)
+        .map_err(|why| {
+            CliError::input(format!(
+                "{shown}: {} joints: too large to print: {why}; `derive --format program` prints the generated programs (the recursion), `--expand` derives the closed form anyway",
+                model.joints.len()
+            ))
+        })?
+        .equations;
     let out = match a.format {
         Format::Program => unreachable!("handled above"),
         Format::Text => report::text(&eq),

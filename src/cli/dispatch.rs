@@ -5,10 +5,12 @@
 
 use super::args::CliError;
 use super::progress::deriving_spinner;
+use super::strategy::{self, Instead};
 use super::target::Target;
 use robot_sim::Dynamics;
 use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
 use robot_sim::runtime_model::{MAX_DOF, RuntimeModel, RuntimeModelError};
+use robot_symbolic::ParamMode;
 use robot_symbolic::model::Model;
 use std::time::Instant;
 
@@ -86,7 +88,6 @@ pub trait Job {
 /// Runs `job` on the arm of `target`.
 pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
     let n = target.model.joints.len();
-    let derived = |e: RuntimeModelError| CliError::input(format!("{}: {e}", target.model_file));
     macro_rules! runtime {
         ($($k:literal)*) => {
             match n {
@@ -95,13 +96,13 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
                     job.announce(Equations::DerivedAtRunTime);
                     let t0 = Instant::now();
                     let spinner = deriving_spinner();
-                    let arm = RuntimeModel::<$k>::padded(&target.model);
+                    let arm = runtime_arm::<$k>(target);
                     if let Some(s) = spinner {
                         s.finish_and_clear();
                     }
-                    let arm = arm.map_err(derived)?;
+                    let (arm, note) = arm?;
                     say!(
-                        "equations derived and compiled to tapes in {:.0} ms",
+                        "equations derived and compiled to tapes in {:.0} ms{note}",
                         t0.elapsed().as_secs_f64() * 1e3
                     );
                     job.execute(&arm, prep, Equations::DerivedAtRunTime)
@@ -130,6 +131,22 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
         }
         _ => runtime!(1 2 3 4 5 6 7 8 16 32),
     }
+}
+
+/// The arm of `target` derived at run time under its strategy, and a note on the choice
+/// (see [`strategy::note`]).
+fn runtime_arm<const K: usize>(target: &Target) -> Result<(RuntimeModel<K>, String), CliError> {
+    let choice = strategy::choose(
+        &target.model,
+        &ParamMode::Symbolic,
+        target.strategy,
+        false,
+        &target.model_file,
+        Instead::OtherStrategies,
+    )?;
+    let arm = RuntimeModel::<K>::padded_from_programs(&target.model, &choice.programs)
+        .map_err(|e: RuntimeModelError| CliError::input(format!("{}: {e}", target.model_file)))?;
+    Ok((arm, strategy::note(&choice)))
 }
 
 /// Parameter values in a generated params struct's field order.

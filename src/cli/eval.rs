@@ -1,14 +1,16 @@
 //! `robot-sim eval`: the equations of a model file at one state, as JSON.
 //!
 //! Evaluated through the same programs the `#[model]` macro compiles (the cheaper of the
-//! closed form and the recursion per function), interpreted as tapes over plain slices,
-//! so any number of joints works without a compile-time joint count.
+//! closed form and the recursion per function, or what `--strategy` asks for),
+//! interpreted as tapes over plain slices, so any number of joints works without a
+//! compile-time joint count.
 
 use super::args::{CliError, list, settings};
 use super::load_model_with;
+use super::strategy::{self, Instead, StrategyArg};
 use clap::Args;
 use robot_symbolic::ParamMode;
-use robot_symbolic::codegen::{Program, Strategy, choose};
+use robot_symbolic::codegen::Program;
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -39,6 +41,11 @@ pub struct EvalArgs {
     /// Override a parameter, NAME=VALUE (repeatable).
     #[arg(long = "set", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub set: Vec<String>,
+    /// How the equations are computed: auto (per function the cheaper of the closed form
+    /// and the recursion, the closed form only where it is cheap to derive), recursive,
+    /// or closed-form (refused where deriving it would take more than ~10 s).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub strategy: StrategyArg,
 }
 
 /// Inputs of every tape: parameter values by name, and the state.
@@ -89,8 +96,14 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
             a.model.display()
         )));
     }
-    let choice = choose(&model, &ParamMode::Symbolic, Strategy::Auto)
-        .map_err(|e| CliError::input(format!("{}: {e}", a.model.display())))?;
+    let choice = strategy::choose(
+        &model,
+        &ParamMode::Symbolic,
+        a.strategy,
+        false,
+        &a.model.display().to_string(),
+        Instead::OtherStrategies,
+    )?;
     let ps = &choice.programs;
     let values = model.parameter_map();
     let lookup = |name: &str| values.get(name).copied().unwrap_or(f64::NAN);

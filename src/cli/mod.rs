@@ -19,6 +19,7 @@ pub mod models;
 pub mod scenario;
 pub mod simulate;
 pub mod staging;
+pub mod strategy;
 pub mod track;
 
 // What `simulate` and `track` share: settings over the scenario, the arm, the dispatch

@@ -5,6 +5,7 @@
 use super::args::{CliError, settings};
 use super::models::Builtin;
 use super::scenario::Scenario;
+use super::strategy::StrategyArg;
 use robot_sim::models::Planar2R;
 use robot_sim::runtime_model::MAX_DOF;
 use robot_symbolic::model::Model;
@@ -18,20 +19,32 @@ pub struct Target {
     pub model_file: String,
     /// The compiled-in model to use, or `None` to derive the equations at run time.
     pub compiled: Option<&'static Builtin>,
+    /// How the equations derived at run time are chosen (`--strategy`).
+    pub strategy: StrategyArg,
 }
 
 /// The arm of `MODEL` (else the scenario's, else planar_2r; `tip`: `--tip`), derived at run
-/// time if `derive_at_runtime` or not compiled in, with the scenario's parameters and then
-/// `set` (`--set NAME=VALUE`) on top.
+/// time if `derive_at_runtime`, if not compiled in, or if `strategy` is not the automatic
+/// one the compiled-in code was generated with (with a note saying so), with the
+/// scenario's parameters and then `set` (`--set NAME=VALUE`) on top.
 pub fn target(
     model: &Option<String>,
     tip: Option<&str>,
     derive_at_runtime: bool,
+    strategy: StrategyArg,
     set: &[String],
     scen: &Scenario,
 ) -> Result<Target, CliError> {
     let (mut model, model_file, compiled) = resolve_model(model, tip, scen)?;
     let compiled = compiled.filter(|_| !derive_at_runtime);
+    if let (Some(b), StrategyArg::Recursive | StrategyArg::ClosedForm) = (compiled, strategy) {
+        eprintln!(
+            "note: {}: the equations of {} are derived at run time with it (its compiled-in code is the automatic strategy's)",
+            strategy.flag(),
+            b.name
+        );
+    }
+    let compiled = compiled.filter(|_| strategy == StrategyArg::Auto);
     let n = model.joints.len();
     if compiled.is_none() && n > MAX_DOF {
         return Err(CliError::input(format!(
@@ -55,6 +68,7 @@ pub fn target(
         model,
         model_file,
         compiled,
+        strategy,
     })
 }
 

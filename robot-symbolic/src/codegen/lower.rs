@@ -29,6 +29,10 @@ pub struct ProgramLowering<'a> {
     /// Build angle combinations by angle addition from single-angle sin_cos (see
     /// [`ProgramLowering::choose_trig`]) rather than one call per combination.
     angle_addition: bool,
+    /// The node of each trigonometric factor built so far (angle addition recurses on the
+    /// shorter combinations: without this, a combination whose coefficients sum to `L`
+    /// would be rebuilt `2^L` times).
+    trig_nodes: HashMap<(Freq, bool), Id>,
 }
 
 /// A readable identifier fragment for a name from the model file.
@@ -113,6 +117,7 @@ impl<'a> ProgramLowering<'a> {
             param_index,
             folded: syms.folded.iter().cloned().collect(),
             angle_addition: false,
+            trig_nodes: HashMap::new(),
         }
     }
 
@@ -130,7 +135,11 @@ impl<'a> ProgramLowering<'a> {
                 angles.extend(k.iter().map(|&(a, _)| a));
             }
         }
-        self.angle_addition = angles.len() < combos.len();
+        let angle_addition = angles.len() < combos.len();
+        if angle_addition != self.angle_addition {
+            self.trig_nodes.clear();
+        }
+        self.angle_addition = angle_addition;
     }
 
     /// Lowers a model-file expression of the parameters (derived constants, constant angles).
@@ -336,6 +345,16 @@ impl<'a> ProgramLowering<'a> {
     /// cos r sin a`. Shared prefixes are shared (the builder hash-conses), so an arm with
     /// N joints makes at most N sin_cos calls whatever combinations its equations hold.
     fn trig(&mut self, k: &Freq, sin: bool) -> Id {
+        if let Some(&n) = self.trig_nodes.get(&(k.clone(), sin)) {
+            return n;
+        }
+        let node = self.trig_uncached(k, sin);
+        self.trig_nodes.insert((k.clone(), sin), node);
+        node
+    }
+
+    /// [`ProgramLowering::trig`] without the cache.
+    fn trig_uncached(&mut self, k: &Freq, sin: bool) -> Id {
         let single = matches!(k.as_slice(), [(_, 1)]);
         if single || !self.angle_addition {
             return self.trig_call(k, sin);

@@ -27,6 +27,7 @@
 //! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
 //! ```
 
+pub mod budget;
 #[cfg(feature = "expand")]
 pub mod expand;
 pub mod ir;
@@ -39,10 +40,11 @@ pub mod select;
 pub mod solve;
 pub mod tape;
 
+pub use budget::{Budget, TooLarge};
 #[cfg(feature = "expand")]
 pub use expand::{ItemInfo, expand_fallback, expand_model};
 pub use ir::{Builder, Id, Node, Op, OpCounts, Output, Program, Stage};
-pub use select::{Choice, Strategy, UnknownStrategy, choose};
+pub use select::{Choice, ChooseError, Strategy, UnknownStrategy, choose, choose_within};
 pub use tape::Tape;
 
 use crate::derive::Equations;

@@ -1,18 +1,21 @@
-//! Choosing each function's program: the closed form or the recursion, by operation count.
+//! Choosing each function's program: the closed form or the recursion, by operation count,
+//! the closed form only where its cost, measured under a budget ([`super::budget`]), allows.
 
+use super::budget::{Budget, Product, TooLarge, closed_form_within};
 use super::recursive::kinematics::KinematicsPrograms;
-use super::{Programs, program_for, recursive};
+use super::{Programs, recursive};
 use crate::derive::{Arm, Equations, Method};
 use crate::lowering::LowerError;
 use crate::lowering::ParamMode;
-use crate::model::{Joint, Model, PExpr, Placement};
+use crate::model::Model;
 use crate::symbols::Symbols;
 
 /// How the programs are chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Strategy {
     /// Per function, the cheaper of the closed form and the recursion; the closed form is
-    /// only derived for arms small enough for it to pay (see [`closed_form_pays`]).
+    /// only derived while it costs at most [`Budget::AUTO`] (see [`super::budget`]: a budgeted
+    /// derivation, abandoned early when the growth of its first joints projects past it).
     #[default]
     Auto,
     /// The expanded closed forms (exact canonical sums), whatever their size.
@@ -52,97 +55,86 @@ pub struct Choice {
     pub symbols: Symbols,
     /// Link poses, the Jacobian and `Jdot qd` (the recursion in every case).
     pub kinematics: KinematicsPrograms,
+    /// Work the closed form took, in units of [`crate::expr::meter`] (0 when not derived or
+    /// derived without a limit).
+    pub closed_form_units: u64,
+    /// Why [`Strategy::Auto`] did not derive the closed form (its estimated cost).
+    pub declined: Option<TooLarge>,
 }
 
-/// Largest arm whose closed form the automatic strategy derives. The expanded sums grow
-/// roughly geometrically with the joint count (the PUMA 560's C has ~2,000 operations, a
-/// 7-joint arm with full inertia tensors ~400,000) while the recursions grow linearly or
-/// quadratically: past six joints the closed form never wins, and deriving it costs
-/// seconds to minutes.
-pub const CLOSED_FORM_MAX_DOF: usize = 6;
-
-/// Whether the automatic strategy derives the closed form of this arm at all: at most
-/// [`CLOSED_FORM_MAX_DOF`] joints, and at most three spatial ones (a twist that is not 0
-/// or pi) when the inertia tensors are full, where the sums explode first.
-pub fn closed_form_pays(model: &Model) -> bool {
-    let n = model.joints.len();
-    if n > CLOSED_FORM_MAX_DOF {
-        return false;
-    }
-    let spatial = model.joints.iter().filter(|j| !twist_free(j)).count();
-    let full_inertia = model.joints.iter().any(|j| {
-        [(0, 1), (0, 2), (1, 2)]
-            .iter()
-            .any(|&(r, c)| !matches!(&j.inertia[r][c], PExpr::Num(s) if s == "0"))
-    });
-    n <= 3 || !(full_inertia && spatial > 3)
+/// Why [`choose_within`] gave no programs.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ChooseError {
+    /// The model does not lower (a parameter without a value, ...).
+    #[error(transparent)]
+    Lower(#[from] LowerError),
+    /// The closed form asked for would cost more than the limit.
+    #[error(transparent)]
+    TooLarge(#[from] TooLarge),
 }
 
-/// Whether a joint keeps the previous joint's axis direction when both are about z: a DH
-/// row with `alpha = 0`, or a frame with no roll or pitch and an axis along z.
-fn twist_free(j: &Joint) -> bool {
-    let zero = |e: &PExpr| matches!(e, PExpr::Num(s) if s == "0");
-    match &j.placement {
-        Placement::Dh(row) => zero(&row.alpha),
-        Placement::Frame(f) => {
-            zero(&f.rpy[0]) && zero(&f.rpy[1]) && zero(&f.axis[0]) && zero(&f.axis[1])
-        }
-    }
-}
-
-/// Derives the programs of a model under a strategy.
+/// Derives the programs of a model under a strategy: [`Strategy::Auto`] spends at most
+/// [`Budget::AUTO`] on the closed form, [`Strategy::ClosedForm`] derives it whatever it
+/// costs (see [`choose_within`] for a limit).
 pub fn choose(model: &Model, mode: &ParamMode, strategy: Strategy) -> Result<Choice, LowerError> {
+    choose_within(model, mode, strategy, None).map_err(|e| match e {
+        ChooseError::Lower(e) => e,
+        ChooseError::TooLarge(_) => unreachable!("no limit on a closed form asked for"),
+    })
+}
+
+/// [`choose`], with [`Strategy::ClosedForm`] refused (before it is derived, as far as
+/// [`closed_form_within`] can tell) when it would cost more than `budget` (`None`: no
+/// limit). [`Strategy::Auto`] always has [`Budget::AUTO`].
+pub fn choose_within(
+    model: &Model,
+    mode: &ParamMode,
+    strategy: Strategy,
+    budget: Option<Budget>,
+) -> Result<Choice, ChooseError> {
     let arm = Arm::new(model, mode)?;
-    let rec = || recursive::programs::programs(&arm);
-    let closed = || {
-        let eq = Equations::from_arm(&arm, Method::NewtonEuler);
-        (program_for(&eq), eq)
+    let recursion = |declined: Option<TooLarge>| Choice {
+        programs: recursive::programs::programs(&arm),
+        closed_form: Vec::new(),
+        equations: None,
+        symbols: arm.symbols.clone(),
+        kinematics: recursive::kinematics::programs(&arm),
+        closed_form_units: 0,
+        declined,
     };
+    let closed = |b| closed_form_within(&arm, Method::NewtonEuler, Product::Programs, b);
     Ok(match strategy {
-        Strategy::Recursive => Choice {
-            programs: rec(),
-            closed_form: Vec::new(),
-            equations: None,
-            symbols: arm.symbols.clone(),
-            kinematics: recursive::kinematics::programs(&arm),
-        },
+        Strategy::Recursive => recursion(None),
         Strategy::ClosedForm => {
-            let (programs, eq) = closed();
+            let cf = closed(budget)?;
+            let programs = cf.programs.expect("asked for");
             let closed_form = programs.named().map(|(n, _)| n).to_vec();
             Choice {
                 programs,
                 closed_form,
-                equations: Some(eq),
+                equations: Some(cf.equations),
                 symbols: arm.symbols.clone(),
                 kinematics: recursive::kinematics::programs(&arm),
+                closed_form_units: cf.units,
+                declined: None,
             }
         }
-        Strategy::Auto if !closed_form_pays(model) => Choice {
-            programs: rec(),
-            closed_form: Vec::new(),
-            equations: None,
-            symbols: arm.symbols.clone(),
-            kinematics: recursive::kinematics::programs(&arm),
-        },
-        Strategy::Auto => {
-            let (cf, eq) = closed();
-            let mut programs = rec();
-            let mut closed_form = Vec::new();
-            for (name, p) in cf.named() {
-                let slot = programs.get_mut(name).expect("same names");
-                // Ties go to the closed form: it is the exact reference, printed by `derive`.
-                if p.op_counts().total() <= slot.op_counts().total() {
-                    *slot = p.clone();
-                    closed_form.push(name);
+        Strategy::Auto => match closed(Some(Budget::AUTO)) {
+            Err(too_large) => recursion(Some(too_large)),
+            Ok(cf) => {
+                let mut choice = recursion(None);
+                for (name, p) in cf.programs.expect("asked for").named() {
+                    let slot = choice.programs.get_mut(name).expect("same names");
+                    // Ties go to the closed form: it is the exact reference, printed by `derive`.
+                    if p.op_counts().total() <= slot.op_counts().total() {
+                        *slot = p.clone();
+                        choice.closed_form.push(name);
+                    }
                 }
+                choice.equations = Some(cf.equations);
+                choice.closed_form_units = cf.units;
+                choice
             }
-            Choice {
-                programs,
-                closed_form,
-                equations: Some(eq),
-                symbols: arm.symbols.clone(),
-                kinematics: recursive::kinematics::programs(&arm),
-            }
-        }
+        },
     })
 }

@@ -13,8 +13,12 @@
 //! revolute joint angles and any constant angle of the model that is not a multiple of
 //! pi/2), normalised so that its first non-zero entry is positive. Equality of two
 //! expressions is then structural equality: no sampling, no floating point.
+//!
+//! The operations charge their work to a [`meter`], so that a derivation can be run under a
+//! budget and abandoned when it would be too large.
 
 mod eval;
+pub mod meter;
 mod names;
 mod parse;
 mod print;
@@ -188,7 +192,7 @@ impl Expr {
 
     /// `c * self`.
     pub fn scale(&self, c: &Rat) -> Expr {
-        if c.is_zero() {
+        if c.is_zero() || !meter::charge(self.term_count()) {
             return Expr::zero();
         }
         Expr {
@@ -202,12 +206,18 @@ impl Expr {
             return;
         }
         if other.term_count() * 16 < self.term_count() || self.is_zero() {
+            if !meter::charge(other.term_count()) {
+                return;
+            }
             for (k, v) in &other.terms {
                 self.add_term(k.clone(), v * c);
             }
             return;
         }
         // Comparable sizes: one sorted merge instead of a search per term.
+        if !meter::charge(self.term_count() + other.term_count()) {
+            return;
+        }
         let mine = std::mem::take(&mut self.terms);
         let mut v: Vec<(TermKey, Rat)> = mine.into_iter().collect();
         v.extend(other.terms.iter().map(|(k, x)| (k.clone(), x * c)));
@@ -244,7 +254,7 @@ impl Expr {
     ) -> Expr {
         let mut out = Vec::new();
         for (e, c, v) in items {
-            if c.is_zero() {
+            if c.is_zero() || !meter::charge(e.term_count()) {
                 continue;
             }
             for (k, x) in &e.terms {
@@ -276,6 +286,9 @@ impl Expr {
         }
         if let Some(c) = self.as_constant() {
             return other.scale(&c);
+        }
+        if !meter::charge(self.term_count() * other.term_count()) {
+            return Expr::zero();
         }
         let mut out: Vec<(TermKey, Rat)> =
             Vec::with_capacity(2 * self.term_count() * other.term_count());
@@ -360,6 +373,9 @@ impl Expr {
     /// Partial derivative with respect to a polynomial variable.
     pub fn diff_var(&self, v: Var) -> Expr {
         let mut out = Expr::zero();
+        if !meter::charge(self.term_count()) {
+            return out;
+        }
         for (k, c) in &self.terms {
             if let Some(pos) = k.monomial.iter().position(|e| e.0 == v) {
                 let e = k.monomial[pos].1;
@@ -385,6 +401,9 @@ impl Expr {
     /// Partial derivative with respect to an angle variable.
     pub fn diff_angle(&self, a: Angle) -> Expr {
         let mut out = Expr::zero();
+        if !meter::charge(self.term_count()) {
+            return out;
+        }
         for (k, c) in &self.terms {
             if let Some(&(_, ki)) = k.angles.iter().find(|e| e.0 == a) {
                 // d cos(u)/da = -k sin(u); d sin(u)/da = k cos(u)

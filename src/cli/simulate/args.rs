@@ -88,6 +88,12 @@ pub struct SimulateArgs {
     /// Derive the equations at run time even for a built-in model (to compare the paths).
     #[arg(long)]
     pub derive_at_runtime: bool,
+    /// How the equations are computed: auto (per function the cheaper of the closed form
+    /// and the recursion, the closed form only where it is cheap to derive), recursive, or
+    /// closed-form (refused where deriving it would take more than ~10 s). A built-in model
+    /// with recursive or closed-form is derived at run time.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub strategy: crate::cli::strategy::StrategyArg,
     /// GIF: the view, xy, xz, yz (a coordinate plane) or iso (isometric) [default: a
     /// planar arm's plane, iso for a spatial arm].
     #[arg(long, value_name = "VIEW")]

@@ -56,6 +56,7 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         &a.model,
         a.tip.as_deref(),
         a.derive_at_runtime,
+        a.strategy,
         &a.set,
         &scen,
     )?;

@@ -115,4 +115,10 @@ pub struct TrackArgs {
     /// Derive the equations at run time even for a built-in model.
     #[arg(long)]
     pub derive_at_runtime: bool,
+    /// How the equations are computed: auto (per function the cheaper of the closed form
+    /// and the recursion, the closed form only where it is cheap to derive), recursive, or
+    /// closed-form (refused where deriving it would take more than ~10 s). A built-in model
+    /// with recursive or closed-form is derived at run time.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub strategy: crate::cli::strategy::StrategyArg,
 }

@@ -117,6 +117,7 @@ pub(super) fn plan(a: &TrackArgs) -> Result<Plan, CliError> {
         &a.model,
         a.tip.as_deref(),
         a.derive_at_runtime,
+        a.strategy,
         &a.set,
         &scen,
     )?;
