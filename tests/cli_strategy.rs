@@ -27,13 +27,15 @@ fn ok(args: &[&str]) -> (String, String) {
     (out, err)
 }
 
-/// A refusal: exit code 2, one line, returned.
+/// A refusal: exit code 2 and an error of one line (after the model's warnings), returned.
 fn refused(args: &[&str]) -> String {
     let (code, out, err) = robot_sim_within(args, GUARD);
     assert_eq!(code, 2, "{args:?}: {out}{err}");
     assert!(out.is_empty(), "{out}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    err
+    let lines: Vec<&str> = err.lines().filter(|l| !l.contains(": warning: ")).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].starts_with("robot-sim: error: "), "{err}");
+    lines[0].to_owned()
 }
 
 fn numbers(v: &Value, out: &mut Vec<f64>) {

@@ -11,6 +11,7 @@ use robot_sim::Dynamics;
 use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
 use robot_sim::runtime_model::{MAX_DOF, RuntimeModel, RuntimeModelError};
 use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::Choice;
 use robot_symbolic::model::Model;
 use std::time::Instant;
 
@@ -73,7 +74,9 @@ pub trait Job {
     /// Checks and types the settings for `N` joints, before anything is printed or derived.
     fn prepare<const N: usize>(&self) -> Result<Self::Prepared<N>, CliError>;
 
-    /// The first lines of output, before any (possibly long) derivation.
+    /// The first lines of output: before anything runs, and after the equations are
+    /// chosen (at most about 0.3 s of the closed form under the automatic strategy, more
+    /// only when it is asked for), so that a closed form refused prints nothing else.
     fn announce(&self, equations: Equations);
 
     /// Runs on `arm` and writes the outputs.
@@ -93,14 +96,19 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
             match n {
                 $(_ if n <= $k => {
                     let prep = job.prepare::<$k>()?;
-                    job.announce(Equations::DerivedAtRunTime);
                     let t0 = Instant::now();
                     let spinner = deriving_spinner();
-                    let arm = runtime_arm::<$k>(target);
+                    let choice = choose(target);
                     if let Some(s) = spinner {
                         s.finish_and_clear();
                     }
-                    let (arm, note) = arm?;
+                    let choice = choice?;
+                    job.announce(Equations::DerivedAtRunTime);
+                    let arm = RuntimeModel::<$k>::padded_from_programs(&target.model, &choice.programs)
+                        .map_err(|e: RuntimeModelError| {
+                            CliError::input(format!("{}: {e}", target.model_file))
+                        })?;
+                    let note = strategy::note(&choice);
                     say!(
                         "equations derived and compiled to tapes in {:.0} ms{note}",
                         t0.elapsed().as_secs_f64() * 1e3
@@ -133,20 +141,16 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
     }
 }
 
-/// The arm of `target` derived at run time under its strategy, and a note on the choice
-/// (see [`strategy::note`]).
-fn runtime_arm<const K: usize>(target: &Target) -> Result<(RuntimeModel<K>, String), CliError> {
-    let choice = strategy::choose(
+/// The programs of `target` derived at run time under its strategy.
+fn choose(target: &Target) -> Result<Choice, CliError> {
+    strategy::choose(
         &target.model,
         &ParamMode::Symbolic,
         target.strategy,
         false,
         &target.model_file,
         Instead::OtherStrategies,
-    )?;
-    let arm = RuntimeModel::<K>::padded_from_programs(&target.model, &choice.programs)
-        .map_err(|e: RuntimeModelError| CliError::input(format!("{}: {e}", target.model_file)))?;
-    Ok((arm, strategy::note(&choice)))
+    )
 }
 
 /// Parameter values in a generated params struct's field order.

@@ -287,7 +287,7 @@ impl Expr {
         if let Some(c) = self.as_constant() {
             return other.scale(&c);
         }
-        if !meter::charge(self.term_count() * other.term_count()) {
+        if !meter::charge(self.term_count().saturating_mul(other.term_count())) {
             return Expr::zero();
         }
         let mut out: Vec<(TermKey, Rat)> =
