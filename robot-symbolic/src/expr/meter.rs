@@ -7,7 +7,7 @@
 //! derivative or a linear combination the terms it reads. That is what a derivation's
 //! time and memory are made of, so a budget in these units is a deterministic bound on
 //! both, independent of the machine and its load (see
-//! [`crate::codegen::select::estimate`] for the rate on the project's machine).
+//! [`crate::codegen::budget::UNITS_PER_SECOND`] for the rate on the project's machine).
 //!
 //! Once the budget is exhausted, every further operation of the computation returns zero
 //! without working, so the computation runs to its end quickly on zeros; [`metered`] then
