@@ -61,22 +61,15 @@ fn auto_derives_the_closed_form_of_small_arms_and_keeps_where_it_wins() {
         "{:?}",
         ur5.closed_form
     );
-    // The PUMA 560 (six joints, four twists, full inertia tensors): within the budget; its
-    // gravity is the closed form's (101 operations against the recursion's 140).
-    let puma = choose(
-        &load("examples/models/puma560.toml"),
-        &ParamMode::Symbolic,
-        Strategy::Auto,
-    )
-    .unwrap();
-    assert!(puma.declined.is_none());
-    assert!(puma.closed_form_units <= Budget::AUTO.units);
-    assert!(
-        puma.closed_form.contains(&"gravity"),
-        "{:?}",
-        puma.closed_form
-    );
-    assert!(!puma.closed_form.contains(&"mass_matrix"));
+    // The PUMA 560 (six joints, four twists, full inertia tensors): derived (7.5e4 units),
+    // then declined once its terms are counted (lowering them would cost 1.4e5 more), as
+    // its closed form would win only g, by 39 operations: the recursion, as before.
+    for mode in [ParamMode::Symbolic, ParamMode::Folded(Default::default())] {
+        let puma = choose(&load("examples/models/puma560.toml"), &mode, Strategy::Auto).unwrap();
+        let why = puma.declined.expect("declined");
+        assert_eq!(why.basis, Basis::Counted, "{why}");
+        assert!(puma.closed_form.is_empty());
+    }
 }
 
 #[test]
@@ -109,17 +102,20 @@ fn auto_declines_what_would_not_pay_before_deriving_much_of_it() {
             "{why}"
         );
     }
-    // 5 and 6 joints of example-robot-data whose closed forms cost 0.5 to 1 s: declined,
-    // the SO-100's (constant angles 1.57079 and -1.8 in its frames) once its derived terms
-    // are counted, the hextilt's on the projection from 4 joints.
-    for (path, counted) in [
-        ("tests/fixtures/urdf/so100.urdf", true),
-        ("tests/fixtures/urdf/hextilt_flying_arm_5.urdf", false),
+    // 5 and 6 joints of example-robot-data whose closed forms cost 0.5 to 1 s: declined
+    // on the projection from all but their last joint, the SO-100's (constant angles
+    // 1.57079 and -1.8 in its frames) from 5, the hextilt's from 4.
+    for (path, from) in [
+        ("tests/fixtures/urdf/so100.urdf", 5),
+        ("tests/fixtures/urdf/hextilt_flying_arm_5.urdf", 4),
     ] {
         let choice = choose(&load(path), &ParamMode::Symbolic, Strategy::Auto).unwrap();
         let why = choice.declined.expect(path);
-        assert_eq!(why.basis == Basis::Counted, counted, "{path}: {why}");
-        assert!(why.spent <= Budget::AUTO.units, "{path}: {why:?}");
+        assert!(
+            matches!(why.basis, Basis::Projected { joints, .. } if joints == from),
+            "{path}: {why}"
+        );
+        assert!(why.spent < Budget::AUTO.units / 2, "{path}: {why:?}");
     }
 }
 
@@ -203,7 +199,10 @@ fn the_budget_is_hard() {
 
 #[test]
 fn durations_read_as_durations() {
+    assert_eq!(duration(150_000), "0.15 s");
     assert_eq!(duration(300_000), "0.3 s");
+    assert_eq!(duration(2_740_000), "2.7 s");
+    assert_eq!(duration(3_000), "<0.01 s");
     assert_eq!(duration(45_000_000), "45 s");
     assert_eq!(duration(600_000_000), "10 min");
     assert_eq!(duration(36_000_000_000), "10 h");

@@ -75,7 +75,7 @@ pub trait Job {
     fn prepare<const N: usize>(&self) -> Result<Self::Prepared<N>, CliError>;
 
     /// The first lines of output: before anything runs, and after the equations are
-    /// chosen (at most about 0.3 s of the closed form under the automatic strategy, more
+    /// chosen (at most about 0.15 s of the closed form under the automatic strategy, more
     /// only when it is asked for), so that a closed form refused prints nothing else.
     fn announce(&self, equations: Equations);
 

@@ -11,7 +11,7 @@ use robot_symbolic::model::Model;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 pub enum StrategyArg {
     /// Per function the cheaper of the closed form and the recursion, the closed form only
-    /// derived where it is cheap to (about 0.3 s of work at most).
+    /// derived where it is cheap to (about 0.15 s of work at most).
     #[default]
     Auto,
     /// The recursive algorithms (Newton-Euler, composite rigid body, ...): linear in the

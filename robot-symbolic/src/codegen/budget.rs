@@ -47,13 +47,17 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// What the automatic strategy spends on the closed form at most, about 0.3 s: it
-    /// admits the planar arms, the UR5 and the PUMA 560, whose whole closed forms cost
-    /// 1,000 to 240,000 units, and gives up on arms whose closed form would not pay anyway.
+    /// What the automatic strategy spends on the closed form at most, about 0.15 s. Over
+    /// the repository's arms and the 210 chains of example-robot-data, the closed forms
+    /// that win a function cost 500 to 150,000 units (the planar arms and the legs 1e3 to
+    /// 1e4, the UR arms 5e4, where C has 1,098 operations against the recursion's 2,630,
+    /// Centauro's legs 1.5e5); past that they win nothing (Romeo's legs, 2.8e5) or next to
+    /// nothing (the PUMA 560, 2.4e5: 39 operations of g), so more budget would only be
+    /// spent in vain, and at worst (1.5 microseconds a unit) this is 0.2 s of a second.
     /// Projections are taken as they are: a closed form wrongly declined at this size
     /// would have lost to the recursion nearly everywhere.
     pub const AUTO: Budget = Budget {
-        units: 300_000,
+        units: 150_000,
         margin: 1.0,
     };
 
@@ -172,11 +176,14 @@ fn sci(units: u64) -> String {
     format!("{m:.1}e{e}")
 }
 
-/// A rough duration of that much work: `0.3 s`, `12 s`, `4 min`, `3 h`, `2 days`, `5 years`.
+/// A rough duration of that much work: `0.15 s`, `2.7 s`, `12 s`, `4 min`, `3 h`, `2 days`,
+/// `5 years`.
 pub fn duration(units: u64) -> String {
     let s = units as f64 / UNITS_PER_SECOND as f64;
     match s {
-        s if s < 10.0 => format!("{s:.1} s"),
+        s if s < 0.005 => "<0.01 s".to_owned(),
+        s if s < 1.0 => format!("{} s", (s * 100.0).round() / 100.0),
+        s if s < 10.0 => format!("{} s", (s * 10.0).round() / 10.0),
         s if s < 120.0 => format!("{s:.0} s"),
         s if s < 7_200.0 => format!("{:.0} min", s / 60.0),
         s if s < 172_800.0 => format!("{:.0} h", s / 3_600.0),
