@@ -5,10 +5,13 @@
 
 use super::args::CliError;
 use super::progress::deriving_spinner;
+use super::strategy::{self, Instead};
 use super::target::Target;
 use robot_sim::Dynamics;
 use robot_sim::models::{Planar2R, Planar2RParams, Planar3R, Planar3RParams};
 use robot_sim::runtime_model::{MAX_DOF, RuntimeModel, RuntimeModelError};
+use robot_symbolic::ParamMode;
+use robot_symbolic::codegen::Choice;
 use robot_symbolic::model::Model;
 use std::time::Instant;
 
@@ -71,7 +74,9 @@ pub trait Job {
     /// Checks and types the settings for `N` joints, before anything is printed or derived.
     fn prepare<const N: usize>(&self) -> Result<Self::Prepared<N>, CliError>;
 
-    /// The first lines of output, before any (possibly long) derivation.
+    /// The first lines of output: before anything runs, and after the equations are
+    /// chosen (at most about 0.15 s of the closed form under the automatic strategy, more
+    /// only when it is asked for), so that a closed form refused prints nothing else.
     fn announce(&self, equations: Equations);
 
     /// Runs on `arm` and writes the outputs.
@@ -86,22 +91,26 @@ pub trait Job {
 /// Runs `job` on the arm of `target`.
 pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
     let n = target.model.joints.len();
-    let derived = |e: RuntimeModelError| CliError::input(format!("{}: {e}", target.model_file));
     macro_rules! runtime {
         ($($k:literal)*) => {
             match n {
                 $(_ if n <= $k => {
                     let prep = job.prepare::<$k>()?;
-                    job.announce(Equations::DerivedAtRunTime);
                     let t0 = Instant::now();
                     let spinner = deriving_spinner();
-                    let arm = RuntimeModel::<$k>::padded(&target.model);
+                    let choice = choose(target);
                     if let Some(s) = spinner {
                         s.finish_and_clear();
                     }
-                    let arm = arm.map_err(derived)?;
+                    let choice = choice?;
+                    job.announce(Equations::DerivedAtRunTime);
+                    let arm = RuntimeModel::<$k>::padded_from_programs(&target.model, &choice.programs)
+                        .map_err(|e: RuntimeModelError| {
+                            CliError::input(format!("{}: {e}", target.model_file))
+                        })?;
+                    let note = strategy::note(&choice);
                     say!(
-                        "equations derived and compiled to tapes in {:.0} ms",
+                        "equations derived and compiled to tapes in {:.0} ms{note}",
                         t0.elapsed().as_secs_f64() * 1e3
                     );
                     job.execute(&arm, prep, Equations::DerivedAtRunTime)
@@ -130,6 +139,18 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
         }
         _ => runtime!(1 2 3 4 5 6 7 8 16 32),
     }
+}
+
+/// The programs of `target` derived at run time under its strategy.
+fn choose(target: &Target) -> Result<Choice, CliError> {
+    strategy::choose(
+        &target.model,
+        &ParamMode::Symbolic,
+        target.strategy,
+        false,
+        &target.model_file,
+        Instead::OtherStrategies,
+    )
 }
 
 /// Parameter values in a generated params struct's field order.
