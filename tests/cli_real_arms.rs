@@ -12,7 +12,11 @@ const ARMS: &[(&str, Option<&str>, &str)] = &[
     ("examples/urdf/ur5_robot.urdf", None, "ur5_robot"),
     ("examples/urdf/panda.urdf", Some("panda_hand"), "panda"),
     ("examples/urdf/xarm7.urdf", None, "xarm7"),
-    ("examples/urdf/double_pendulum.urdf", None, "double_pendulum"),
+    (
+        "examples/urdf/double_pendulum.urdf",
+        None,
+        "double_pendulum",
+    ),
     ("tests/fixtures/urdf/so100.urdf", None, "so100"),
     ("tests/fixtures/urdf/ur10_robot.urdf", None, "ur10_robot"),
     ("tests/fixtures/urdf/kinova.urdf", None, "kinova"),
@@ -72,23 +76,38 @@ fn default_runs_of_real_arms_keep_their_energy_balance_and_their_ranges() {
         a.extend(["--duration", "2", "--no-plots", "--out", dir.s()]);
         let (code, out, err) = robot_sim_within(&a, GUARD_S);
         assert_eq!(code, 0, "{file}: {err}");
-        assert!(!err.contains("warning: the energy balance"), "{file}: {err}");
+        assert!(
+            !err.contains("warning: the energy balance"),
+            "{file}: {err}"
+        );
         let s: Value = serde_json::from_str(
             &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
         )
         .expect("JSON");
         assert_eq!(s["integrator"], "rk45", "{file}");
         let e = &s["energy"];
-        let f = |k: &str| e[k].as_f64().unwrap_or_else(|| panic!("{file}: energy.{k}"));
+        let f = |k: &str| {
+            e[k].as_f64()
+                .unwrap_or_else(|| panic!("{file}: energy.{k}"))
+        };
         assert_eq!(e["verdict"], "ok", "{file}: {e}");
         assert!(f("relative_drift") <= f("threshold"), "{file}: {e}");
         // The balance closes with the stops' own term.
         let balance = f("input_work") - f("friction_loss") - f("stop_loss") + f("drift");
-        assert!((balance - f("change")).abs() <= 1e-9 * (1.0 + f("scale")), "{e}");
+        assert!(
+            (balance - f("change")).abs() <= 1e-9 * (1.0 + f("scale")),
+            "{e}"
+        );
         assert!(f("stop_loss") >= 0.0 && f("friction_loss") >= 0.0, "{e}");
         let hits = s["limits"]["stop_hits"].as_array().expect("stop_hits");
-        let taken: f64 = hits.iter().map(|h| h["energy_lost"].as_f64().unwrap()).sum();
-        assert!((taken - f("stop_loss")).abs() <= 1e-9 * (1.0 + f("stop_loss")), "{e}");
+        let taken: f64 = hits
+            .iter()
+            .map(|h| h["energy_lost"].as_f64().unwrap())
+            .sum();
+        assert!(
+            (taken - f("stop_loss")).abs() <= 1e-9 * (1.0 + f("stop_loss")),
+            "{e}"
+        );
         // Every sample within the file's ranges: the stops hold.
         let r = ranges(&fix);
         let has_ranges = r.iter().any(|(lo, hi)| lo.is_finite() || hi.is_finite());
@@ -103,7 +122,11 @@ fn default_runs_of_real_arms_keep_their_energy_balance_and_their_ranges() {
             let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
             for (i, &(lo, hi)) in r.iter().enumerate() {
                 let q = v[1 + i];
-                assert!(q >= lo && q <= hi, "{file}: q{} = {q} outside [{lo}, {hi}]", i + 1);
+                assert!(
+                    q >= lo && q <= hi,
+                    "{file}: q{} = {q} outside [{lo}, {hi}]",
+                    i + 1
+                );
             }
             assert_eq!(v.len(), 1 + 4 * n + 3, "{file}");
         }
@@ -187,7 +210,10 @@ fn limits_settings_are_checked() {
         GUARD_S,
     );
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--q0: joint panda_joint4 starts at 0"), "{err}");
+    assert!(
+        err.contains("--q0: joint panda_joint4 starts at 0"),
+        "{err}"
+    );
     assert!(err.contains("[-3.0718, -0.0698]"), "{err}");
     assert!(!dir.path().exists());
     // `stop` on a model without position limits, and an unknown mode.
@@ -195,11 +221,19 @@ fn limits_settings_are_checked() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("declares no position limits"), "{err}");
     let (code, _, err) = robot_sim_within(
-        &["simulate", "examples/urdf/ur5_robot.urdf", "--limits", "clamp"],
+        &[
+            "simulate",
+            "examples/urdf/ur5_robot.urdf",
+            "--limits",
+            "clamp",
+        ],
         GUARD_S,
     );
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("unknown limits mode `clamp`; valid: stop, report"), "{err}");
+    assert!(
+        err.contains("unknown limits mode `clamp`; valid: stop, report"),
+        "{err}"
+    );
     // track: the move's target must lie within the ranges.
     let (code, _, err) = robot_sim_within(
         &[
@@ -215,7 +249,10 @@ fn limits_settings_are_checked() {
         GUARD_S,
     );
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--to: joint panda_joint4 at 0.5 is outside"), "{err}");
+    assert!(
+        err.contains("--to: joint panda_joint4 at 0.5 is outside"),
+        "{err}"
+    );
 }
 
 /// The lecture's arm keeps the lecture's scheme and has no stops: its default run is the

@@ -32,7 +32,10 @@ fn refused(args: &[&str]) -> String {
     let (code, out, err) = robot_sim_within(args, GUARD);
     assert_eq!(code, 2, "{args:?}: {out}{err}");
     assert!(out.is_empty(), "{out}");
-    let lines: Vec<&str> = err.lines().filter(|l| !l.contains(": warning: ")).collect();
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.contains(": warning: ") && !l.starts_with("note: "))
+        .collect();
     assert_eq!(lines.len(), 1, "{err}");
     assert!(lines[0].starts_with("robot-sim: error: "), "{err}");
     lines[0].to_owned()
@@ -264,7 +267,11 @@ fn the_planar_arm_keeps_its_closed_form_and_a_builtin_derives_the_strategy_asked
     let (a, b) = (TempDir::new("compiled"), TempDir::new("recursive"));
     let (out, err) = ok(&["simulate", "--duration", "1", "--no-plots", "--out", a.s()]);
     assert!(out.contains("(compiled in)"), "{out}");
-    assert!(err.is_empty(), "{err}");
+    // The lecture's scheme drifts, as the lecture shows: a note, nothing else.
+    assert!(
+        err.lines().all(|l| l.starts_with("note: the energy balance drifts")),
+        "{err}"
+    );
     let (out, err) = ok(&[
         "simulate",
         "--duration",

@@ -221,15 +221,9 @@ fn check(name: &str, strategy: Strategy) {
     );
 }
 
-/// Fixtures whose `Strategy::Auto` closed form is too slow for a test: so100 has 6 joints
-/// and diagonal inertias, so Auto derives the closed form, but every joint is twisted by an
-/// angle that is no multiple of pi/2 (1.57079, -1.8, -1, 3.14158); `robot-sim eval` takes
-/// about 3 min of CPU to derive it. The recursion test covers it.
-const SLOW_CLOSED_FORM: &[&str] = &["so100"];
-
 #[test]
 fn every_shipped_urdf_agrees_with_pinocchio() {
-    for name in FIXTURES.iter().filter(|n| !SLOW_CLOSED_FORM.contains(n)) {
+    for name in FIXTURES {
         check(name, Strategy::Auto);
     }
 }
