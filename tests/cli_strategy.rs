@@ -269,7 +269,8 @@ fn the_planar_arm_keeps_its_closed_form_and_a_builtin_derives_the_strategy_asked
     assert!(out.contains("(compiled in)"), "{out}");
     // The lecture's scheme drifts, as the lecture shows: a note, nothing else.
     assert!(
-        err.lines().all(|l| l.starts_with("note: the energy balance drifts")),
+        err.lines()
+            .all(|l| l.starts_with("note: the energy balance drifts")),
         "{err}"
     );
     let (out, err) = ok(&[
