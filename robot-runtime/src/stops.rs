@@ -20,7 +20,7 @@
 //! crossing, rk45 by bisection on its dense output), apply the impact there and go on;
 //! every impact is a [`StopHit`] of the trajectory, with the kinetic energy it took.
 
-use nalgebra::{DMatrix, DVector, SVector};
+use nalgebra::{SMatrix, SVector};
 
 use crate::dynamics::Dynamics;
 use crate::forward::DynamicsError;
@@ -164,22 +164,24 @@ pub fn impact<const N: usize, D: Dynamics<N> + ?Sized>(
         });
     };
     let m_inv = chol.inverse();
-    // The velocities after the impulses that stop every joint of `set`, and those impulses.
+    // The velocities after the impulses that stop every joint of `set`, and the impulses:
+    // E^T M^-1 E p = -E^T qd-, in the first k rows of an N x N system (the identity beyond:
+    // no allocation, any N).
     let solve =
-        |set: &[(usize, StopSide)]| -> Result<(SVector<f64, N>, DVector<f64>), DynamicsError> {
+        |set: &[(usize, StopSide)]| -> Result<(SVector<f64, N>, SVector<f64, N>), DynamicsError> {
             let k = set.len();
-            // E^T M^-1 E p = -E^T qd-.
-            let a = DMatrix::from_fn(k, k, |r, c| m_inv[(set[r].0, set[c].0)]);
-            let b = DVector::from_fn(k, |r, _| -qd[set[r].0]);
-            let p = match a.clone().cholesky() {
-                Some(c) => c.solve(&b),
-                None => a
-                    .lu()
-                    .solve(&b)
-                    .ok_or_else(|| DynamicsError::NotPositiveDefinite {
-                        q: q.iter().copied().collect(),
-                    })?,
+            let a = SMatrix::<f64, N, N>::from_fn(|r, c| match (r < k, c < k) {
+                (true, true) => m_inv[(set[r].0, set[c].0)],
+                _ => f64::from(u8::from(r == c)),
+            });
+            let b = SVector::<f64, N>::from_fn(|r, _| if r < k { -qd[set[r].0] } else { 0.0 });
+            // A principal block of M^-1, positive definite when M is.
+            let Some(c) = a.cholesky() else {
+                return Err(DynamicsError::NotPositiveDefinite {
+                    q: q.iter().copied().collect(),
+                });
             };
+            let p = c.solve(&b);
             let mut out = *qd;
             for (r, &(j, _)) in set.iter().enumerate() {
                 for i in 0..N {
