@@ -162,9 +162,17 @@ impl Angle {
         Angle { num, quarter }
     }
 
-    /// A computed angle, snapped like [`Angle::new`].
+    /// A computed angle, snapped like [`Angle::new`] before its value is rounded (a
+    /// composition of quarter turns comes out as the double nearest to a multiple of pi/2,
+    /// which rounding to 15 digits would move off it).
     pub(crate) fn computed(value: f64) -> Angle {
-        Angle::new(Num::computed(value))
+        match quarter_turns(&Num { value, text: None }.expr()) {
+            Some((k, _)) => Angle {
+                num: Num::computed(value),
+                quarter: Some(k),
+            },
+            None => Angle::new(Num::computed(value)),
+        }
     }
 
     /// Whether the angle is (snapped to) zero.
