@@ -438,12 +438,21 @@ impl<const N: usize> Run<N> {
             StepError::Dynamics(DynamicsError::NonFinite { what, .. }) => {
                 self.blow_up(t, step, BlowUpReason::NonFinite { what })
             }
-            StepError::Dynamics(source) => SimError::Dynamics {
-                t,
-                step,
-                source,
-                trajectory: Box::new(self.finish()),
-            },
+            StepError::Dynamics(mut source) => {
+                // A padded arm's extra joints are no part of the state a user knows.
+                let dof = self.trajectory.dof();
+                match &mut source {
+                    DynamicsError::NotPositiveDefinite { q }
+                    | DynamicsError::NotSymmetric { q, .. } => q.truncate(dof),
+                    DynamicsError::NonFinite { .. } => {}
+                }
+                SimError::Dynamics {
+                    t,
+                    step,
+                    source,
+                    trajectory: Box::new(self.finish()),
+                }
+            }
         }
     }
 
