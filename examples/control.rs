@@ -8,16 +8,18 @@
 //! and with the controller's masses 20 % too large, and writes out/control/errors.png (the
 //! error of joint 1 under each controller) and out/control/errors_mismatch.png.
 //!
-//! Run with `cargo run --release --example control`.
+//! Run with `cargo run --release --example control` (without robot-sim's `plots` feature it
+//! prints the tables and writes no plots).
 
 use robot_sim::Dynamics;
 use robot_sim::control::profile::{Profile, Shape};
 use robot_sim::control::{ClosedLoop, Gains, Law, Tracker, tracking_stats};
 use robot_sim::models::Planar2R;
 use robot_sim::nalgebra::SVector;
-use robot_sim::plot::{LinePlot, Rgb, joint_style, write_line_plot_png};
 use robot_sim::{IntegratorKind, SimConfig, simulate};
-use std::path::Path;
+
+/// Joint 1's error under each controller: the law, the error, the sample times.
+type Errors = Vec<(Law, Vec<f64>, Vec<f64>)>;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = Planar2R::default();
@@ -72,19 +74,41 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .collect();
             errors.push((law, e1, traj.times()));
         }
-        let times = errors[0].2.clone();
-        let t = format!(
-            "{}: error of joint 1, q_des1 - q1 ({title})",
-            plant.model_name()
-        );
-        let mut plot = LinePlot::new(&t, "time [s]", "e1 [rad]", &times);
-        for (i, (law, e, _)) in errors.iter().enumerate() {
-            let (color, style) = joint_style(i);
-            let color = if i == 1 { Rgb::BLUE } else { color };
-            plot = plot.with_series(law.name(), e, style, color);
-        }
-        write_line_plot_png(Path::new(file), &plot)?;
-        println!("  wrote {file}");
+        plot_errors(plant.model_name(), title, file, &errors)?;
     }
+    Ok(())
+}
+
+/// The plot of joint 1's error under each controller.
+#[cfg(feature = "plots")]
+fn plot_errors(
+    arm: &str,
+    title: &str,
+    file: &str,
+    errors: &Errors,
+) -> Result<(), Box<dyn std::error::Error>> {
+    use robot_sim::plot::{LinePlot, Rgb, joint_style, write_line_plot_png};
+    let times = errors[0].2.clone();
+    let t = format!("{arm}: error of joint 1, q_des1 - q1 ({title})");
+    let mut plot = LinePlot::new(&t, "time [s]", "e1 [rad]", &times);
+    for (i, (law, e, _)) in errors.iter().enumerate() {
+        let (color, style) = joint_style(i);
+        let color = if i == 1 { Rgb::BLUE } else { color };
+        plot = plot.with_series(law.name(), e, style, color);
+    }
+    write_line_plot_png(std::path::Path::new(file), &plot)?;
+    println!("  wrote {file}");
+    Ok(())
+}
+
+/// Without the `plots` feature there is nothing to draw with.
+#[cfg(not(feature = "plots"))]
+fn plot_errors(
+    _arm: &str,
+    _title: &str,
+    file: &str,
+    _errors: &Errors,
+) -> Result<(), Box<dyn std::error::Error>> {
+    println!("  not written: {file} (robot-sim's `plots` feature is off)");
     Ok(())
 }

@@ -60,25 +60,25 @@
 //!
 //! | feature | adds | pulls in |
 //! |---|---|---|
-//! | `cli` | the `robot-sim` binary (implies `symbolic`, `plots`, `text-torques` and `summary`) | clap, indicatif, libc, serde, serde_json, toml |
-//! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time) | robot-symbolic (without its macro expansion) |
+//! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time: the robot-model crate) | robot-symbolic (without its macro expansion), robot-model |
 //! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots`, a run's GIF and page (`outputs`) | plotters, png, gif |
 //! | `sweeps` | `sweep`: parameter sweeps on a thread pool | rayon |
 //! | `text-torques` | `ExprTorque`: torques from text expressions (`simulate --tau`) | evalexpr |
 //! | `summary` | `outputs::summary`: the format of summary.json, as serde types | serde, serde_json |
 //!
-//! The macro itself always runs the symbolic core, at compile time, in the proc-macro.
+//! The macro itself always runs the symbolic core, at compile time, in the proc-macro. The
+//! `robot-sim` binary is a crate of its own, robot-sim-cli.
 
 // Lets the generated `::robot_sim::...` paths resolve inside this crate too.
 extern crate self as robot_sim;
 
 pub use robot_macros::model;
+#[cfg(feature = "symbolic")]
+pub use robot_model as runtime_model;
 pub use robot_runtime::nalgebra;
 pub use robot_runtime::*;
 #[cfg(feature = "symbolic")]
 pub use robot_symbolic as symbolic;
-#[cfg(feature = "symbolic")]
-pub mod runtime_model;
 
 /// The models shipped in `models/`, compiled in.
 pub mod models {

@@ -1,6 +1,8 @@
 //! Every model in models/, built through the macro, against the symbolic core's evaluation
 //! at 1000 random states: parameter-struct and folded variants, default and changed values.
 
+#![cfg(feature = "symbolic")]
+
 use robot_sim::Dynamics;
 use robot_sim::nalgebra::SVector;
 use robot_sim::symbolic::expr::EvalContext;

@@ -2,6 +2,8 @@
 //! big enough for the generated code to keep its temporaries in one array) against the
 //! same programs interpreted as tapes by a run-time model.
 
+#![cfg(feature = "symbolic")]
+
 use robot_sim::nalgebra::SVector;
 use robot_sim::runtime_model::RuntimeModel;
 use robot_sim::symbolic::model::Model;

@@ -3,6 +3,8 @@
 //! its constant folding). Neither crate can depend on the other, so this pins them
 //! together, bit for bit: sign(0) = sign(-0) = +0, NaN stays the same NaN.
 
+#![cfg(feature = "symbolic")]
+
 use robot_sim::symbolic::expr::sign as symbolic_sign;
 
 fn bits_agree(x: f64) {

@@ -1,5 +1,7 @@
 //! The generated code of every model in models/, formatted with prettyplease and pinned.
 
+#![cfg(feature = "symbolic")]
+
 use robot_sim::symbolic::codegen::expand::ExpandOptions;
 use robot_sim::symbolic::codegen::{ItemInfo, expand_model};
 use robot_sim::symbolic::model::Model;

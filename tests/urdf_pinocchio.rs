@@ -9,6 +9,8 @@
 //! Both sides read the literal files (an rpy angle is the number written), so they compute
 //! the same exact expressions and differ by rounding only: the tolerances are tight.
 
+#![cfg(feature = "symbolic")]
+
 use robot_sim::symbolic::ParamMode;
 use robot_sim::symbolic::codegen::{Program, Strategy, choose};
 use robot_sim::symbolic::model::Model;

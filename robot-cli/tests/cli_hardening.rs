@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{TempDir, robot_sim, robot_sim_within};
+use common::{TempDir, robot_sim, robot_sim_within, root};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -17,8 +17,7 @@ fn s(p: &Path) -> &str {
 /// The lecture's model file with joint 1's `a` replaced by `a`.
 fn model_with_a(dir: &TempDir, name: &str, a: &str) -> PathBuf {
     let src =
-        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/planar_2r.toml"))
-            .expect("the lecture's model");
+        fs::read_to_string(root().join("models/planar_2r.toml")).expect("the lecture's model");
     assert!(src.contains("a = \"a1\""));
     let path = dir.join(name);
     fs::write(
@@ -246,7 +245,7 @@ fn a_closed_stdout_pipe_ends_quietly() {
     ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
             .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(root())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()

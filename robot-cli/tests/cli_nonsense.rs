@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{TempDir, robot_sim};
+use common::{TempDir, robot_sim, root};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -11,8 +11,7 @@ fn s(p: &Path) -> &str {
 }
 
 fn lecture() -> String {
-    fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/planar_2r.toml"))
-        .expect("the lecture's model")
+    fs::read_to_string(root().join("models/planar_2r.toml")).expect("the lecture's model")
 }
 
 /// The lecture's model with `from` replaced by `to` (once), written to `dir/name`.

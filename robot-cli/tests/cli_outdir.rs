@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Entry, TempDir, robot_sim, robot_sim_within, snapshot};
+use common::{Entry, TempDir, robot_sim, robot_sim_within, root, snapshot};
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -294,7 +294,7 @@ fn an_interrupted_run_leaves_the_previous_one_and_no_temporary_files() {
                 "--duration",
                 duration,
             ])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(root())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()

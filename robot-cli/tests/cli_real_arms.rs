@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{TempDir, robot_sim_within};
+use common::{TempDir, robot_sim_within, root};
 use serde_json::Value;
 
 /// (URDF, tip, Pinocchio fixture with the file's limits).
@@ -32,10 +32,7 @@ const ARMS: &[(&str, Option<&str>, &str)] = &[
 const GUARD_S: u64 = 120;
 
 fn fixture(name: &str) -> Value {
-    let path = format!(
-        "{}/tests/fixtures/urdf/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
+    let path = root().join(format!("tests/fixtures/urdf/{name}.json"));
     serde_json::from_str(&std::fs::read_to_string(path).expect("fixture")).expect("JSON")
 }
 

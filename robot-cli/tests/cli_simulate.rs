@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{TempDir, robot_sim, run_ok};
+use common::{TempDir, robot_sim, root, run_ok};
 use robot_sim::models::{Planar2R, Planar3R};
 use robot_sim::nalgebra::SVector;
 use robot_sim::runtime_model::RuntimeModel;
@@ -249,7 +249,8 @@ fn scenario_files_and_flag_overrides() {
     // A model file next to the scenario, named relative to it.
     let dir = TempDir::new("scenario-relative");
     fs::create_dir_all(dir.path()).expect("mkdir");
-    let model = fs::read_to_string("models/planar_2r.toml").expect("model") + "# a copy\n";
+    let model =
+        fs::read_to_string(root().join("models/planar_2r.toml")).expect("model") + "# a copy\n";
     fs::write(dir.join("arm.toml"), model).expect("write model");
     fs::write(
         dir.join("s.toml"),
@@ -511,7 +512,7 @@ fn cli_compiled_and_run_time_paths_agree() {
     let dir = TempDir::new("paths");
     fs::create_dir_all(dir.path()).expect("mkdir");
     for (file, n) in [("planar_2r", 2), ("planar_3r", 3)] {
-        let src = fs::read_to_string(format!("models/{file}.toml")).expect("model");
+        let src = fs::read_to_string(root().join(format!("models/{file}.toml"))).expect("model");
         let copy = dir.join(&format!("{file}-edited.toml"));
         fs::write(
             &copy,

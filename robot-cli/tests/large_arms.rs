@@ -1,14 +1,10 @@
-//! Arms beyond the closed form: 7 to 32 joints through `eval`, `simulate`, `derive` and the
-//! run-time models (padded into a size class), checked against their own identities.
+//! Arms beyond the closed form: 7 to 32 joints through `eval`, `simulate` and `derive`,
+//! checked against their own identities (the run-time models padded into a size class:
+//! robot-model's tests/large_arms.rs).
 
 mod common;
 
-use common::robot_sim;
-use robot_sim::Dynamics;
-use robot_sim::nalgebra::SVector;
-use robot_sim::runtime_model::RuntimeModel;
-use robot_sim::symbolic::model::Model;
-use robot_sim::{FrictionModel, IntegratorKind, SimConfig, ZeroTorque, simulate};
+use common::{robot_sim, root};
 
 fn csv(n: usize, x: f64) -> String {
     vec![format!("{x}"); n].join(",")
@@ -24,7 +20,7 @@ fn numbers(v: &serde_json::Value) -> Vec<f64> {
 
 /// A 32-joint model: the 20-joint chain with its first 12 joints repeated.
 fn chain32() -> String {
-    let src = std::fs::read_to_string("examples/models/chain20.toml").unwrap();
+    let src = std::fs::read_to_string(root().join("examples/models/chain20.toml")).unwrap();
     let (head, rest) = src.split_once("[[joints]]").unwrap();
     let joints: Vec<String> = rest
         .split("[[joints]]")
@@ -114,71 +110,4 @@ fn derive_refuses_to_expand_a_large_arm_and_prints_its_program() {
     assert!(out.contains("forward_dynamics (recursive):"), "{out}");
     assert!(out.contains("sin_cos(q1)"), "{out}");
     assert!(out.contains("  tau7 = "), "{out}");
-}
-
-#[test]
-fn a_padded_runtime_model_runs_exactly_as_the_exact_one() {
-    let src = std::fs::read_to_string("examples/models/puma560.toml").unwrap();
-    let model = Model::parse(&src, "puma560.toml").unwrap().model;
-    let exact = RuntimeModel::<6>::new(&model).unwrap();
-    let padded = RuntimeModel::<8>::padded(&model).unwrap();
-    assert_eq!(padded.dof(), 6);
-    let q0 = [0.1, -0.4, 0.3, 0.2, -0.1, 0.5];
-    for kind in [IntegratorKind::Rk4, IntegratorKind::Rk45] {
-        // rk45 and exact Coulomb friction do not mix (the PUMA has Coulomb friction).
-        let friction = FrictionModel::Smooth {
-            velocity_scale: 0.01,
-        };
-        let mut a = SimConfig::new(kind, 1e-3, 0.5, SVector::from(q0), SVector::zeros());
-        a.friction = friction;
-        let mut q8 = [0.0; 8];
-        q8[..6].copy_from_slice(&q0);
-        let mut b = SimConfig::new(kind, 1e-3, 0.5, SVector::from(q8), SVector::zeros());
-        b.friction = friction;
-        let ta = simulate(&exact, &ZeroTorque, &a).unwrap();
-        let tb = simulate(&padded, &ZeroTorque, &b).unwrap();
-        assert_eq!(ta.len(), tb.len());
-        for (x, y) in ta.samples().iter().zip(tb.samples()) {
-            assert_eq!(x.q.as_slice(), &y.q.as_slice()[..6], "{kind}");
-            assert!(y.q.as_slice()[6..].iter().all(|&v| v == 0.0));
-            assert_eq!(x.kinetic_energy, y.kinetic_energy);
-        }
-        assert_eq!(tb.dof(), 6);
-        assert_eq!(tb.joint_names().len(), 6);
-    }
-}
-
-#[test]
-fn one_runtime_model_is_shared_by_threads() {
-    fn sync<T: Sync + Send>(_: &T) {}
-    let path = format!("{}/examples/models/panda.toml", env!("CARGO_MANIFEST_DIR"));
-    let model = Model::load(std::path::Path::new(&path)).unwrap().model;
-    let arm = RuntimeModel::<7>::new(&model).unwrap();
-    sync(&arm);
-    let state = |k: usize| -> (SVector<f64, 7>, SVector<f64, 7>) {
-        (
-            SVector::from_fn(|i, _| ((i + k) as f64 * 0.37).sin()),
-            SVector::from_fn(|i, _| ((i * k) as f64 * 0.11).cos()),
-        )
-    };
-    let alone: Vec<_> = (0..64)
-        .map(|k| {
-            let (q, qd) = state(k);
-            (arm.mass_matrix(&q), arm.other_effects(&q, &qd))
-        })
-        .collect();
-    // Four threads on the same model at once: every answer as computed alone, bit for bit.
-    std::thread::scope(|s| {
-        for t in 0..4 {
-            let (arm, alone) = (&arm, &alone);
-            s.spawn(move || {
-                for round in 0..50 {
-                    let k = (t * 17 + round) % 64;
-                    let (q, qd) = state(k);
-                    assert_eq!(arm.mass_matrix(&q), alone[k].0);
-                    assert_eq!(arm.other_effects(&q, &qd), alone[k].1);
-                }
-            });
-        }
-    });
 }

@@ -6,18 +6,19 @@
 //! floating-point operations as the compiled one and gives the same trajectories.
 //!
 //! ```
-//! use robot_sim::{Dynamics, runtime_model::RuntimeModel};
-//! use robot_sim::nalgebra::SVector;
-//! use robot_sim::symbolic::model::Model;
+//! use robot_model::RuntimeModel;
+//! use robot_runtime::Dynamics;
+//! use robot_runtime::nalgebra::SVector;
+//! use robot_symbolic::model::Model;
 //!
-//! let src = include_str!("../models/planar_2r.toml");
+//! let src = include_str!("../../models/planar_2r.toml");
 //! let model = Model::parse(src, "planar_2r.toml").unwrap().model;
 //! let mut arm = RuntimeModel::<2>::new(&model)?;
 //! let g = arm.gravity(&SVector::zeros());
 //! assert!((g[0] - 9.81 * (3.0 * 0.5 + 1.0 * 0.4)).abs() < 1e-12);
 //! arm.set_parameter("g", 0.0)?;
 //! assert_eq!(arm.gravity(&SVector::zeros()), SVector::<f64, 2>::zeros());
-//! # Ok::<(), robot_sim::runtime_model::RuntimeModelError>(())
+//! # Ok::<(), robot_model::RuntimeModelError>(())
 //! ```
 
 use std::sync::Mutex;
@@ -29,7 +30,7 @@ use robot_symbolic::codegen::{Program, Programs, Strategy, Tape, choose};
 use robot_symbolic::derive::Arm;
 use robot_symbolic::model::Model;
 
-use crate::{Dynamics, DynamicsError, Kinematics, Terms};
+use robot_runtime::{Dynamics, DynamicsError, Kinematics, Terms};
 
 /// Largest number of joints the command line runs models loaded at run time with (`N` is
 /// a compile-time constant: counts up to 8 have an instantiation each, larger arms are
@@ -521,7 +522,7 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
                         std::array::from_fn(|i| if i < n { o[2 * n + i] } else { 1.0 }),
                     )
                 });
-        crate::forward::checked_accelerations(self, (q, qd, tau), qdd, pivots, diag)
+        robot_runtime::forward::checked_accelerations(self, (q, qd, tau), qdd, pivots, diag)
     }
 
     fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Terms<N> {

@@ -1,5 +1,8 @@
 //! One integrator step and one 10 s run of the hand-written lecture 2R arm.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -1,5 +1,8 @@
 //! Sweep throughput on 1 and 2 threads: 32 RK4 runs of 2 s at dt = 1e-3.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 #[path = "../tests/common/mod.rs"]
 mod common;
 

@@ -1,5 +1,8 @@
 //! Adaptive Dormand-Prince 5(4) against a fine fixed-step reference.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use common::Planar2R;

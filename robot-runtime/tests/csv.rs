@@ -1,5 +1,8 @@
 //! Trajectory accessors and CSV output.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use std::fs;

@@ -1,5 +1,8 @@
 //! Energy: conservation, the lecture Euler's gain, the power balance, dissipation.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use common::Planar2R;

@@ -1,5 +1,8 @@
 //! Failures: bad models, bad configs, bad inputs, blow-ups.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use common::{Params, Planar2R};

@@ -1,5 +1,8 @@
 //! The lecture's reference case (docs/lecture.md) with the lecture's Euler.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use std::f64::consts::FRAC_PI_2;

@@ -2,6 +2,9 @@
 //! arm with Coulomb friction, agrees with RK4 at a small step, and a joint under a load
 //! below its Coulomb level does not creep under any integrator.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use common::Planar2R;

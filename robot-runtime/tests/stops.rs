@@ -1,6 +1,9 @@
 //! Joint stops: contact times and impacts against the lecture's arm worked by hand, energy
 //! that never rises, joints that stay within their range, and the schemes agreeing.
 
+// The generated arm in tests/common names the runtime `::robot_sim`.
+extern crate robot_runtime as robot_sim;
+
 mod common;
 
 use common::{Params, Planar2R};

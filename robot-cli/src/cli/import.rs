@@ -33,7 +33,7 @@ pub fn run(a: &ImportArgs) -> Result<(), CliError> {
             let fail = |e: std::io::Error| {
                 CliError::output(format!("cannot write `{}`: {e}", path.display()))
             };
-            robot_runtime::atomic::write_atomically(
+            robot_sim::atomic::write_atomically(
                 path,
                 |w| {
                     use std::io::Write as _;

@@ -4,9 +4,9 @@
 //! checked against the run and reported in summary.json and on screen, never enforced.
 
 use super::args::CliError;
-use robot_runtime::Trajectory;
-use robot_runtime::outputs::summary::{LimitKind, Limits, StopHitInfo, Violation};
-use robot_runtime::stops::JointStops;
+use robot_sim::Trajectory;
+use robot_sim::outputs::summary::{LimitKind, Limits, StopHitInfo, Violation};
+use robot_sim::stops::JointStops;
 use robot_symbolic::model::Model;
 
 /// What a run does with the models' position limits.

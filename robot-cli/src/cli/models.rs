@@ -53,42 +53,42 @@ pub struct Example {
 pub const EXAMPLES: [Example; 8] = [
     Example {
         file: "examples/models/puma560.toml",
-        source: include_str!("../../examples/models/puma560.toml"),
+        source: include_str!("../../../examples/models/puma560.toml"),
         tip: None,
     },
     Example {
         file: "examples/models/panda.toml",
-        source: include_str!("../../examples/models/panda.toml"),
+        source: include_str!("../../../examples/models/panda.toml"),
         tip: None,
     },
     Example {
         file: "examples/models/chain12.toml",
-        source: include_str!("../../examples/models/chain12.toml"),
+        source: include_str!("../../../examples/models/chain12.toml"),
         tip: None,
     },
     Example {
         file: "examples/models/chain20.toml",
-        source: include_str!("../../examples/models/chain20.toml"),
+        source: include_str!("../../../examples/models/chain20.toml"),
         tip: None,
     },
     Example {
         file: "examples/urdf/ur5_robot.urdf",
-        source: include_str!("../../examples/urdf/ur5_robot.urdf"),
+        source: include_str!("../../../examples/urdf/ur5_robot.urdf"),
         tip: None,
     },
     Example {
         file: "examples/urdf/panda.urdf",
-        source: include_str!("../../examples/urdf/panda.urdf"),
+        source: include_str!("../../../examples/urdf/panda.urdf"),
         tip: Some("panda_hand"),
     },
     Example {
         file: "examples/urdf/xarm7.urdf",
-        source: include_str!("../../examples/urdf/xarm7.urdf"),
+        source: include_str!("../../../examples/urdf/xarm7.urdf"),
         tip: None,
     },
     Example {
         file: "examples/urdf/double_pendulum.urdf",
-        source: include_str!("../../examples/urdf/double_pendulum.urdf"),
+        source: include_str!("../../../examples/urdf/double_pendulum.urdf"),
         tip: None,
     },
 ];

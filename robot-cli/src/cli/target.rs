@@ -6,8 +6,8 @@ use super::args::{CliError, settings};
 use super::models::Builtin;
 use super::scenario::Scenario;
 use super::strategy::StrategyArg;
+use robot_model::MAX_DOF;
 use robot_sim::models::Planar2R;
-use robot_sim::runtime_model::MAX_DOF;
 use robot_symbolic::model::Model;
 use std::path::{Path, PathBuf};
 

@@ -2,13 +2,23 @@
 // Each test binary uses a part of these helpers.
 #![allow(dead_code)]
 
+use std::path::PathBuf;
 use std::process::Command;
+
+/// The repository root (this crate's parent): the model files, examples, scenarios and
+/// tests/fixtures the tests name by relative paths are there.
+pub fn root() -> PathBuf {
+    let here = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    here.parent()
+        .expect("robot-cli/ is in the repository")
+        .to_path_buf()
+}
 
 /// Runs the binary from the repository root: (exit code, stdout, stderr).
 pub fn robot_sim(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(root())
         .output()
         .expect("robot-sim runs");
     (
@@ -113,7 +123,7 @@ pub fn robot_sim_within(args: &[&str], secs: u64) -> (i32, String, String) {
     use std::io::Read;
     let mut child = Command::new(env!("CARGO_BIN_EXE_robot-sim"))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(root())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
