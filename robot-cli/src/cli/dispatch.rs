@@ -1,5 +1,6 @@
 //! Runs a command on the arm its model calls for: a compiled-in model's generated code, or
-//! the equations derived at run time into tapes, typed by the joint count (exact sizes up
+//! the equations derived at run time and compiled to machine code (or tapes), typed by the
+//! joint count (exact sizes up
 //! to 8 joints; larger arms padded into 16 or 32, so that the pipeline is built once per
 //! size class, not once per joint count). Shared by `simulate` and `track`.
 
@@ -21,7 +22,8 @@ use std::time::Instant;
 pub enum Equations {
     /// The generated code of a built-in model.
     CompiledIn,
-    /// Derived from the model file when the command runs, evaluated as tapes.
+    /// Derived from the model file when the command runs, compiled to machine code at load
+    /// (or interpreted as tapes, see [`robot_model::Backend`]).
     DerivedAtRunTime,
 }
 
@@ -104,15 +106,22 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
                     }
                     let choice = choice?;
                     job.announce(Equations::DerivedAtRunTime);
+                    let derived = t0.elapsed();
                     let arm = RuntimeModel::<$k>::padded_from_programs(&target.model, &choice.programs)
                         .map_err(|e: RuntimeModelError| {
                             CliError::input(format!("{}: {e}", target.model_file))
                         })?;
                     let note = strategy::note(&choice);
+                    let compiled = t0.elapsed() - derived;
                     say!(
-                        "equations derived and compiled to tapes in {:.0} ms{note}",
-                        t0.elapsed().as_secs_f64() * 1e3
+                        "equations derived in {:.0} ms and compiled to {} in {:.0} ms{note}",
+                        derived.as_secs_f64() * 1e3,
+                        arm.backend().label(),
+                        compiled.as_secs_f64() * 1e3,
                     );
+                    if let Some(why) = arm.jit_error() {
+                        eprintln!("note: {why}; the equations run on the tapes (the same results, slower)");
+                    }
                     job.execute(&arm, prep, Equations::DerivedAtRunTime)
                 })*
                 _ => Err(CliError::input(format!(

@@ -10,7 +10,7 @@
 //!
 //! Built-in models (the files compiled in, recognised by name or by identical text) run on
 //! the generated code; any other model file is derived when the command runs and evaluated
-//! through tapes ([`robot_model`]). Both give the same trajectory.
+//! as machine code compiled at load ([`robot_model`]). Both give the same trajectory.
 //!
 //! The steps, one module each: the flags (`args`), merged over the scenario and checked
 //! (`plan`), the run on the arm [`super::dispatch`] picks (`run`), what it says about the
