@@ -6,11 +6,16 @@
 //! added here from the fixture's own copy of them (b qd + c sign(qd)), independently of the
 //! model. Both strategies (closed form where it is derived, recursion) are checked.
 //!
+//! Every program runs on its tape and, with the `jit` feature, as machine code, which must
+//! give the tape's bits.
+//!
 //! Both sides read the literal files (an rpy angle is the number written), so they compute
 //! the same exact expressions and differ by rounding only: the tolerances are tight.
 
 #![cfg(feature = "symbolic")]
 
+#[cfg(feature = "jit")]
+use robot_sim::runtime_model::jit::{JitOptions, JitProgram, compile};
 use robot_sim::symbolic::ParamMode;
 use robot_sim::symbolic::codegen::{Program, Strategy, choose};
 use robot_sim::symbolic::model::Model;
@@ -53,18 +58,40 @@ fn matf(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().flat_map(vecf).collect()
 }
 
-fn run(p: &Program, params: &[f64], q: &[f64], qd: &[f64], u: &[f64]) -> Vec<f64> {
-    let t = p.tape();
-    let mut inputs = params[..t.params().len()].to_vec();
-    inputs.extend_from_slice(q);
-    inputs.extend_from_slice(qd);
-    if t.uses_u() {
-        inputs.extend_from_slice(u);
+/// Evaluates a program on its tape and, with the `jit` feature, as machine code too
+/// (compiled at its first use), which must give the tape's bits: the comparison with
+/// Pinocchio then holds for both back ends.
+#[derive(Default)]
+struct Runner {
+    #[cfg(feature = "jit")]
+    jits: std::cell::RefCell<std::collections::HashMap<*const Program, JitProgram>>,
+}
+
+impl Runner {
+    fn run(&self, p: &Program, params: &[f64], q: &[f64], qd: &[f64], u: &[f64]) -> Vec<f64> {
+        let t = p.tape();
+        let mut inputs = params[..t.params().len()].to_vec();
+        inputs.extend_from_slice(q);
+        inputs.extend_from_slice(qd);
+        if t.uses_u() {
+            inputs.extend_from_slice(u);
+        }
+        let mut out = vec![0.0; t.output_len()];
+        let mut scratch = vec![0.0; t.scratch_len()];
+        t.eval(&inputs, &mut out, &mut scratch);
+        #[cfg(feature = "jit")]
+        {
+            let mut jits = self.jits.borrow_mut();
+            let jit = jits
+                .entry(p as *const Program)
+                .or_insert_with(|| compile(&[p], JitOptions::default()).unwrap().remove(0));
+            let mut buf = vec![std::mem::MaybeUninit::uninit(); t.output_len()];
+            let got = jit.eval(&scratch[..p.param_prefix()], q, qd, u, &mut buf);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(got), bits(&out), "the machine code against the tape");
+        }
+        out
     }
-    let mut out = vec![0.0; t.output_len()];
-    let mut scratch = vec![0.0; t.scratch_len()];
-    t.eval(&inputs, &mut out, &mut scratch);
-    out
 }
 
 /// The relative difference of a quantity (a vector, or a matrix as its entries):
@@ -172,6 +199,7 @@ fn check(name: &str, strategy: Strategy) {
     let choice = choose(&model, &ParamMode::Symbolic, strategy).unwrap();
     let (ps, kin) = (&choice.programs, &choice.kinematics);
     let params: Vec<f64> = model.parameters.iter().map(|p| p.value).collect();
+    let runner = Runner::default();
     let mut worst = Worst {
         fixture: format!("{name} ({strategy:?})"),
         ..Worst::default()
@@ -187,7 +215,7 @@ fn check(name: &str, strategy: Strategy) {
         let fric: Vec<f64> = (0..n)
             .map(|i| damping[i] * qd[i] + friction[i] * sign(qd[i]))
             .collect();
-        let r = |p: &Program, u: &[f64]| run(p, &params, &q, &qd, u);
+        let r = |p: &Program, u: &[f64]| runner.run(p, &params, &q, &qd, u);
         let m = matf(&st["M"]);
         let mut w = |what, ours: &[f64], theirs: &[f64]| worst.check(what, ours, theirs);
         w("M", &r(&ps.mass_matrix, &[]), &m);
