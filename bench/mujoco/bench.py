@@ -4,15 +4,17 @@ For each arm it prepares the URDF (prep.py), checks that robot-sim and MuJoCo in
 the same trajectory over 1 s (RK4, dt = 1e-3, zero torque, qd0 = 0, no friction, contacts
 and joint limits off), then times both, alternating arm by arm for --reps rounds:
 
-- MuJoCo: mj_timer (C) runs --batches batches of mj_step loops, each about --target-ms ms,
+- MuJoCo: mj_timer (C) runs 2 x --batches batches of mj_step loops, each about --target-ms ms,
   and reports the thread CPU time per step of each; the figure is the median over all
   batches of all rounds.
 - robot-sim: the whole process, CPU time (user + sys of the child, from getrusage), of a
   --duration s run (--output-every 100000) minus that of a 1-step run, divided by the
   step count difference; the figure is the median over the rounds.
 
-The ratio is robot-sim / MuJoCo, the median of the rounds' ratios (each round's robot-sim
-figure over that round's MuJoCo median), so that a drift in the machine's speed cancels.
+MuJoCo's batches of a round run just before and just after robot-sim's long run. The ratio
+is robot-sim / MuJoCo, the median of the rounds' ratios (each round's robot-sim figure over
+that round's MuJoCo median), so that a drift in the machine's speed cancels; the table
+gives the rounds' range too.
 """
 import argparse
 import csv
@@ -80,7 +82,8 @@ class Arm:
             self.rs_model = os.path.join(self.dir, self.name + ".urdf")
             self.mj_model = os.path.join(self.dir, self.name + ".mujoco.urdf")
             open(self.rs_model, "w").write(stripped)
-            open(self.mj_model, "w").write(prep.for_mujoco(stripped, self.fix))
+            open(self.mj_model, "w").write(
+                prep.for_mujoco(stripped, self.fix, fusestatic=not args.keep_bodies))
         else:
             self.rs_model = None
             self.mj_model = self.mjcf
@@ -139,20 +142,37 @@ class Arm:
         self.dq_max, self.dqd_max = dq_max, dqd_max
         self.rs_joints = rs_joints
         log("  %-22s joints %s" % (self.label, ", ".join(mj["joints"])))
-        log("  %-22s MuJoCo: %d bodies, mass %.6g kg (fixed base included), sums of armature,"
-            " damping, frictionloss, stiffness: %s" % ("", mj["nbody"], mj["mass"], mj["dof_sums"]))
+        rs_mass = self.rs_mass()
+        log("  %-22s MuJoCo: %d bodies, %.7g kg off the world body%s; dof sums: %s"
+            % ("", mj["nbody"], mj["mass"],
+               "" if rs_mass is None else " (robot-sim's links: %.7g kg)" % rs_mass, mj["dof_sums"]))
         log("  %-22s |q diff| max over 1 s %.2e rad (at 1 s %.2e), |qd diff| max %.2e rad/s"
             % ("", dq_max, self.dq_end, dqd_max))
 
+    def rs_mass(self):
+        """The sum of robot-sim's link masses (`models FILE`: a URDF's `<link>_mass` parameters)."""
+        if not self.rs_model:
+            return None
+        cmd = [self.args.bin, "models", self.rs_model] + (["--tip", self.tip] if self.tip else [])
+        _, out = run_cpu(cmd)
+        total = 0.0
+        for line in out.splitlines():
+            f = line.split()
+            if len(f) >= 3 and f[0].endswith("_mass") and f[1] == "=":
+                total += float(f[2])
+        return total
+
     # -- timing --------------------------------------------------------------------------
     def time_round(self):
-        _, out = run_cpu(self.mj_cmd(0, self.args.batches))
-        mj = parse_mj(out)
+        """MuJoCo's batches just before and just after robot-sim's long run, so that both
+        sides of a round see the same machine."""
         steps_long = round(self.duration / 1e-3)
+        before = parse_mj(run_cpu(self.mj_cmd(0, self.args.batches))[1])["batch_cpu_ns"]
         t_long, _ = run_cpu(self.rs_cmd(self.duration, "long", 100000))
+        after = parse_mj(run_cpu(self.mj_cmd(0, self.args.batches))[1])["batch_cpu_ns"]
         t_short, _ = run_cpu(self.rs_cmd(1e-3, "short", 100000))
         rs_ns = (t_long - t_short) / (steps_long - 1) * 1e9
-        return mj["batch_cpu_ns"], rs_ns, t_long, t_short
+        return before + after, rs_ns, t_long, t_short
 
 
 def parse_mj(out):
@@ -187,6 +207,22 @@ def parse_mj(out):
     return r
 
 
+def loadavg():
+    return "%.1f" % os.getloadavg()[0]
+
+
+def machine():
+    model = "?"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return "%d x %s" % (os.cpu_count() or 0, model)
+
+
 def fmt_ns(x):
     return "%.0f" % x if x >= 100 else "%.1f" % x
 
@@ -198,13 +234,18 @@ def main():
     ap.add_argument("--work", required=True, help="folder for the prepared files and the runs")
     ap.add_argument("--arms", default=",".join(a["name"] for a in ARMS))
     ap.add_argument("--reps", type=int, default=5, help="timing rounds (default 5)")
-    ap.add_argument("--batches", type=int, default=5, help="MuJoCo batches per round (default 5)")
+    ap.add_argument("--batches", type=int, default=3,
+                    help="MuJoCo batches before and again after robot-sim's run, per round (default 3)")
     ap.add_argument("--target-ms", type=float, default=50, help="length of one MuJoCo batch (default 50)")
     ap.add_argument("--duration", type=float, default=100.0, help="robot-sim's long run, s (default 100)")
     ap.add_argument("--tol", type=float, default=1e-9, help="largest |q diff| accepted, rad (default 1e-9)")
+    ap.add_argument("--keep-bodies", action="store_true",
+                    help="MuJoCo: keep the bodies behind fixed joints (fusestatic=\"false\")"
+                         " instead of fusing them into their parents")
     ap.add_argument("--check-only", action="store_true")
     args = ap.parse_args()
 
+    load0 = loadavg()
     names = args.arms.split(",")
     specs = {a["name"]: a for a in ARMS}
     for n in names:
@@ -222,8 +263,8 @@ def main():
 
     results = {a.name: dict(mj=[], rs=[], ratio=[]) for a in arms}
     if not args.check_only:
-        log("== timing: %d rounds; MuJoCo %d batches of ~%g ms each; robot-sim %g s run minus a"
-            " 1-step run" % (args.reps, args.batches, args.target_ms, args.duration))
+        log("== timing: %d rounds; MuJoCo 2 x %d batches of ~%g ms each; robot-sim's long run minus"
+            " a 1-step run" % (args.reps, args.batches, args.target_ms))
         for rep in range(args.reps):
             for a in arms:
                 mj_batches, rs_ns, t_long, t_short = a.time_round()
@@ -239,10 +280,14 @@ def main():
     version = arms[0].mj_info.get("version", "?")
     print()
     print("robot-sim simulate (whole process, CPU time) against MuJoCo %s mj_step (C);" % version)
-    print("RK4, dt = 1e-3 s, zero torque, no friction/damping, contacts and joint limits off.")
+    print("RK4, dt = 1e-3 s, zero torque, no friction/damping, contacts and joint limits off;")
+    print("MuJoCo's URDF compiler with fusestatic=\"%s\"." % ("false" if args.keep_bodies else "true"))
     print("robot-sim: %s" % args.bin)
+    print("%s; %s; load average %s at the start, %s at the end"
+          % (time.strftime("%Y-%m-%d %H:%M %Z"), machine(), load0, loadavg()))
     print()
-    hdr = ["arm", "joints", "MuJoCo ns/step", "robot-sim ns/step", "ratio", "max |q diff| 1 s",
+    hdr = ["arm", "joints", "MuJoCo ns/step", "robot-sim ns/step", "ratio", "ratio min-max",
+           "max |q diff| 1 s",
            "|q diff| at 1 s", "max |qd diff| 1 s"]
     rows = []
     for a in arms:
@@ -251,9 +296,10 @@ def main():
             mj = fmt_ns(statistics.median(r["mj"]))
             rs = fmt_ns(statistics.median(r["rs"]))
             ratio = "%.2f" % statistics.median(r["ratio"])
+            spread = "%.2f-%.2f" % (min(r["ratio"]), max(r["ratio"]))
         else:
-            mj = rs = ratio = "-"
-        rows.append([a.label, str(a.n), mj, rs, ratio, "%.1e" % a.dq_max, "%.1e" % a.dq_end,
+            mj = rs = ratio = spread = "-"
+        rows.append([a.label, str(a.n), mj, rs, ratio, spread, "%.1e" % a.dq_max, "%.1e" % a.dq_end,
                      "%.1e" % a.dqd_max])
     widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(hdr)]
     line = lambda cells: "  ".join(c.ljust(w) if i == 0 else c.rjust(w)
@@ -273,8 +319,9 @@ def main():
 
 def print_timing_notes(args, arms):
     print("ratio = robot-sim / MuJoCo (median of the rounds' ratios; > 1: MuJoCo is faster).")
-    print("MuJoCo: median thread CPU time per step over %d batches (%d rounds of %d, each ~%g ms)."
-          % (args.reps * args.batches, args.reps, args.batches, args.target_ms))
+    print("MuJoCo: median thread CPU time per step over %d batches (per round %d just before and"
+          " %d just after robot-sim's run, each ~%g ms)."
+          % (2 * args.reps * args.batches, args.batches, args.batches, args.target_ms))
     print("robot-sim: median over %d rounds of (CPU of a T s run - CPU of a 1-step run) / (T/dt - 1),"
           % args.reps)
     print("  T = %s." % ", ".join("%g s (%s)" % (a.duration, a.label) for a in arms))

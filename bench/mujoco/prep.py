@@ -7,9 +7,11 @@ dropped. Masses, inertias, origins, axes and limits are untouched.
 
 for_mujoco(stripped, fixed_joints) -> MuJoCo's file: the same stripped text, with the
 joints named in fixed_joints made type="fixed" (and their <mimic> removed), and a
-<mujoco><compiler .../></mujoco> element that keeps MuJoCo from changing anything:
-every body kept (fusestatic="false"), inertias as given (inertiafromgeom="false",
-balanceinertia="false", boundmass/boundinertia 0), no geoms (discardvisual), radians.
+<mujoco><compiler .../></mujoco> element that keeps MuJoCo from changing the dynamics:
+inertias as given (inertiafromgeom="false", balanceinertia="false", boundmass and
+boundinertia 0), no geoms (discardvisual), radians. Bodies behind fixed joints are fused
+into their parents (fusestatic="true", MuJoCo's default for URDF: the lumping robot-sim
+does too, MuJoCo's fastest form of the model); fusestatic=False keeps every body.
 No armature, damping, friction loss or stiffness is added anywhere (the C timer prints
 their sums to show it).
 """
@@ -20,7 +22,7 @@ STRIP_IN_LINKS_AND_JOINTS = ("visual", "collision", "dynamics")
 MUJOCO_COMPILER = dict(
     angle="radian",
     discardvisual="true",
-    fusestatic="false",
+    fusestatic="true",
     inertiafromgeom="false",
     balanceinertia="false",
     boundmass="0",
@@ -43,7 +45,7 @@ def strip(src_text):
     return ET.tostring(root, encoding="unicode") + "\n"
 
 
-def for_mujoco(stripped_text, fixed_joints=()):
+def for_mujoco(stripped_text, fixed_joints=(), fusestatic=True):
     root = ET.fromstring(stripped_text)
     names = {j.get("name"): j for j in root.findall("joint")}
     for name in fixed_joints:
@@ -55,7 +57,7 @@ def for_mujoco(stripped_text, fixed_joints=()):
             if sub.tag in ("mimic", "limit", "axis"):
                 j.remove(sub)
     mj = ET.Element("mujoco")
-    ET.SubElement(mj, "compiler", MUJOCO_COMPILER)
+    ET.SubElement(mj, "compiler", dict(MUJOCO_COMPILER, fusestatic=str(bool(fusestatic)).lower()))
     root.insert(0, mj)
     return ET.tostring(root, encoding="unicode") + "\n"
 

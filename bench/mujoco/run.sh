@@ -8,9 +8,11 @@
 #                    target/release/robot-sim; relative paths are from the repository root)
 #   --arms LIST      planar_2r,ur5,panda,xarm7 (the default: all four)
 #   --reps N         timing rounds, the arms in turn each round (default 5)
-#   --batches N      MuJoCo batches per round (default 5), each --target-ms long (default 50)
+#   --batches N      MuJoCo batches before and after robot-sim's run, per round (default 3),
+#                    each --target-ms long (default 50)
 #   --duration S     robot-sim's long run, s (default 100; the 2R runs 10x that)
 #   --check-only     only check the trajectories
+#   --keep-bodies    MuJoCo: fusestatic="false" (every URDF link its own body)
 #   --rebuild        rebuild mj_timer even if it is up to date
 # Environment: ROBOT_SIM, MUJOCO_SPEC (default "mujoco>=4,<5"), PYTHON (default python3),
 # CC (default cc).
@@ -22,9 +24,11 @@
 #  2. cc -O3 -march=native mj_timer.c against them (rpath to the package's folder).
 #  3. bench.py: strips the shipped URDFs (prep.py: only <link> and <joint> kept, without
 #     <visual>, <collision>, <dynamics>), gives robot-sim the stripped file and MuJoCo the
-#     same file plus a <mujoco><compiler/> element that keeps every body and inertia as
-#     it is (for the Panda, its two finger joints fixed on MuJoCo's side: robot-sim, with
-#     --tip panda_hand, holds them at zero and lumps the fingers onto the hand); the lecture
+#     same file plus a <mujoco><compiler/> element that keeps the inertias as they are and
+#     fuses bodies behind fixed joints into their parents, as robot-sim lumps them
+#     (--keep-bodies: keep them); for the Panda its two finger joints are fixed on MuJoCo's
+#     side (robot-sim, with --tip panda_hand, holds them at zero and lumps the fingers onto
+#     the hand); the lecture
 #     arm is robot-sim's built-in model against planar_2r.xml. It checks both integrate the
 #     same trajectory (q and qd every 0.1 s of 1 s, RK4, dt = 1e-3, zero torque), then
 #     times them alternately and prints a table: MuJoCo's median thread CPU time per
@@ -47,7 +51,7 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --bin) BIN="$2"; shift ;;
     --rebuild) REBUILD=1 ;;
-    -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,37p' "$0"; exit 0 ;;
     *) ARGS+=("$1") ;;
   esac
   shift
