@@ -37,8 +37,8 @@ mod model;
 pub use model::{Backend, RuntimeModel};
 
 /// Largest number of joints the command line runs models loaded at run time with (`N` is
-/// a compile-time constant: counts up to 8 have an instantiation each, larger arms are
-/// padded into 16 or 32, see [`RuntimeModel::padded`]).
+/// a compile-time constant: counts up to 12 have an instantiation each, larger arms are
+/// padded into 16, 20, 24 or 32, see [`RuntimeModel::padded`]).
 pub const MAX_DOF: usize = 32;
 
 /// Why a run-time model could not be built or changed.

@@ -1,8 +1,10 @@
 //! Runs a command on the arm its model calls for: a compiled-in model's generated code, or
 //! the equations derived at run time and compiled to machine code (or tapes), typed by the
-//! joint count (exact sizes up
-//! to 8 joints; larger arms padded into 16 or 32, so that the pipeline is built once per
-//! size class, not once per joint count). Shared by `simulate` and `track`.
+//! joint count: exact sizes up to 12 joints, larger arms padded into 16, 20, 24 or 32, so
+//! that the pipeline is built once per size class, not once per joint count. Padding costs
+//! the integrator and the conversions the extra zeros (a 12-joint arm in 16: RK4 step 1.5x,
+//! BENCHMARKS.md); each class costs the release build ~1 s (6 more classes: +6 s, 92 ->
+//! 98 s), so the classes are fine-grained. Shared by `simulate` and `track`.
 
 use super::args::CliError;
 use super::progress::deriving_spinner;
@@ -146,7 +148,7 @@ pub fn dispatch<J: Job>(job: &J, target: &Target) -> Result<(), CliError> {
             job.announce(Equations::CompiledIn);
             job.execute(&Planar3R::new(params), prep, Equations::CompiledIn)
         }
-        _ => runtime!(1 2 3 4 5 6 7 8 16 32),
+        _ => runtime!(1 2 3 4 5 6 7 8 9 10 11 12 16 20 24 32),
     }
 }
 
