@@ -118,6 +118,25 @@ pub trait Dynamics<const N: usize> {
     ) -> Result<SVector<f64, N>, DynamicsError> {
         generic_forward_dynamics(self, q, qd, tau)
     }
+
+    /// [`Dynamics::forward_dynamics`] and the energies `(T, P)` at the same state, in one
+    /// call: what a run computes at each sample (the energies whether or not the dynamics
+    /// fail, for the blow-up check that comes first).
+    ///
+    /// The values are those of the three calls, bit for bit. The default makes the three
+    /// calls; generated arms (up to a size) put the three bodies in one function, so that
+    /// what they share (the sines and cosines of the joint angles, link quantities) is
+    /// computed once.
+    #[inline]
+    fn forward_dynamics_and_energies(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+    ) -> (Result<SVector<f64, N>, DynamicsError>, (f64, f64)) {
+        let qdd = self.forward_dynamics(q, qd, tau);
+        (qdd, (self.kinetic_energy(q, qd), self.potential_energy(q)))
+    }
 }
 
 /// The terms of the equations of motion at one state.

@@ -139,7 +139,7 @@ pub fn forward_dynamics<const N: usize, D: Dynamics<N> + ?Sized>(
 }
 
 /// [`forward_dynamics`] under a chosen [`FrictionModel`].
-#[inline]
+#[inline(always)]
 pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
     arm: &D,
     q: &SVector<f64, N>,
@@ -158,7 +158,7 @@ pub fn forward_dynamics_with<const N: usize, D: Dynamics<N> + ?Sized>(
 
 /// Forward dynamics under a friction law with nothing held: the exact law's program (which
 /// stick-slip is while no joint is at rest), or the smooth law traded in.
-#[inline]
+#[inline(always)]
 fn unconstrained<const N: usize, D: Dynamics<N> + ?Sized>(
     arm: &D,
     q: &SVector<f64, N>,
@@ -173,6 +173,27 @@ fn unconstrained<const N: usize, D: Dynamics<N> + ?Sized>(
             arm.forward_dynamics(q, qd, &(tau + swap))
         }
         FrictionModel::Exact | FrictionModel::StickSlip => arm.forward_dynamics(q, qd, tau),
+    }
+}
+
+/// [`unconstrained`] and the energies at the same state, in one call
+/// ([`Dynamics::forward_dynamics_and_energies`]).
+#[inline(always)]
+pub(crate) fn unconstrained_and_energies<const N: usize, D: Dynamics<N> + ?Sized>(
+    arm: &D,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    tau: &SVector<f64, N>,
+    friction: FrictionModel,
+) -> (Result<SVector<f64, N>, DynamicsError>, (f64, f64)) {
+    match friction {
+        FrictionModel::Smooth { velocity_scale } => {
+            let swap = arm.friction(qd) - smooth_friction(arm, qd, velocity_scale);
+            arm.forward_dynamics_and_energies(q, qd, &(tau + swap))
+        }
+        FrictionModel::Exact | FrictionModel::StickSlip => {
+            arm.forward_dynamics_and_energies(q, qd, tau)
+        }
     }
 }
 

@@ -61,6 +61,8 @@ pub(super) struct DpStep<const N: usize> {
     stages: [State<N>; 7],
     /// The power at each stage (`p7` at `end_state`).
     powers: [Power; 7],
+    /// The energies `(T, P)` at `end_state` (computed with its stage, for the blow-up check).
+    end_energies: (f64, f64),
     /// The fifth-order minus the fourth-order solution, the local error estimate.
     error: State<N>,
 }
@@ -145,7 +147,11 @@ where
         h,
         &[(A71, k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)],
     );
-    let (k7, p7) = stage_derivative(system, t + h, &y_new)?;
+    let (k7, p7, end_energies) = {
+        let (qdd, power, energies) =
+            system.accel_power_energies_with(t + h, &y_new.0, &y_new.1, false)?;
+        ((y_new.1, qdd), power, energies)
+    };
     let zero = (SVector::zeros(), SVector::zeros());
     let error = weighted_sum(
         &zero,
@@ -163,6 +169,7 @@ where
         end_state: y_new,
         stages: [*k1, k2, k3, k4, k5, k6, k7],
         powers: [p1, p2, p3, p4, p5, p6, p7],
+        end_energies,
         error,
     })
 }
@@ -349,10 +356,9 @@ where
     let dt = config.dt;
     let t_end = n as f64 * dt;
     let mut y = start;
-    let e0 = (arm.kinetic_energy(&y.0, &y.1), arm.potential_energy(&y.0));
-    let (a0, mut p1) = match run.record(system, 0.0, &y, e0) {
+    let (a0, mut p1) = match run.sample(system, 0.0, &y, true) {
         Ok(a) => a,
-        Err(e) => return Err(run.failed(0.0, 0, e)),
+        Err(e) => return Err(run.sample_failed(0.0, 0, e)),
     };
     let mut k1 = (y.1, a0);
     let mut h = match config.initial_step {
@@ -435,7 +441,11 @@ where
             }
         };
         run.stats.accepted_steps += 1;
-        if let Err(reason) = run.guard.check(arm, &s.end_state.0, &s.end_state.1) {
+        let guard = &run.guard;
+        let end_checked = guard
+            .check_bounds(&s.end_state.0, &s.end_state.1)
+            .and_then(|()| guard.check_energy(s.end_energies));
+        if let Err(reason) = end_checked {
             return Err(run.blow_up(t_new, next, reason));
         }
         // Only steps that contain a sample (or may hold an event) need the dense output.
@@ -533,12 +543,11 @@ where
                 } else {
                     dense.at(((ts - t) / h).clamp(0.0, 1.0))
                 };
-                let energies = match run.guard.check(arm, &ys.0, &ys.1) {
-                    Ok(e) => e,
-                    Err(reason) => return Err(run.blow_up(ts, next, reason)),
-                };
-                if let Err(e) = run.record(system, ts, &ys, energies) {
-                    return Err(run.failed(ts, next, e));
+                if let Err(reason) = run.guard.check_bounds(&ys.0, &ys.1) {
+                    return Err(run.blow_up(ts, next, reason));
+                }
+                if let Err(e) = run.sample(system, ts, &ys, false) {
+                    return Err(run.sample_failed(ts, next, e));
                 }
                 next += 1;
             }

@@ -121,12 +121,23 @@ where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    rk4_with_work(system, t, (q, qd), (a1, (0.0, 0.0)), h).map(|(s, _)| s)
+    // The same stages and weights as [`rk4_with_work`], without the power.
+    let half = 0.5 * h;
+    let (q2, qd2) = (q + qd * half, qd + a1 * half);
+    let a2 = system.accel(t + half, &q2, &qd2)?;
+    let (q3, qd3) = (q + qd2 * half, qd + a2 * half);
+    let a3 = system.accel(t + half, &q3, &qd3)?;
+    let (q4, qd4) = (q + qd3 * h, qd + a3 * h);
+    let a4 = system.accel(t + h, &q4, &qd4)?;
+    let sixth = h / 6.0;
+    let q_new = q + (qd + (qd2 + qd3) * 2.0 + qd4) * sixth;
+    let qd_new = qd + (a1 + (a2 + a3) * 2.0 + a4) * sixth;
+    Ok((q_new, qd_new))
 }
 
 /// One RK4 step from `(q, qd)` with the acceleration and power `(a1, p1)` there: the new
 /// state, and the power integrated over the step with RK4's own weights.
-#[inline]
+#[inline(always)]
 fn rk4_with_work<const N: usize, D, I>(
     system: &System<'_, N, D, I>,
     t: f64,
@@ -191,34 +202,43 @@ where
     I: TorqueInput<N> + ?Sized,
 {
     let dt = config.dt;
-    let arm = system.arm;
     let mut state = start;
-    let mut energies = (
-        arm.kinetic_energy(&state.0, &state.1),
-        arm.potential_energy(&state.0),
-    );
     let extra = extra_evaluations(config.integrator);
+    let stops = system.stops.is_active();
     // First-order schemes integrate the power by the trapezoidal rule over each step: the
     // half at the step's end is added once the end's power is known (the next sample).
     let mut pending_half = 0.0;
     for i in 0..=n {
         let t = i as f64 * dt;
-        let (a, power) = match run.record(system, t, &state, energies) {
+        // The sample's energies are the blow-up check's (the positions and velocities were
+        // checked at the end of the step).
+        let (a, power) = match run.sample(system, t, &state, i == 0) {
             Ok(x) => x,
-            Err(e) => return Err(run.failed(t, i, e)),
+            Err(e) => return Err(run.sample_failed(t, i, e)),
         };
         run.add_work(pending_half, power);
         if i == n {
             break;
         }
-        let piece = Piece {
-            t,
-            state,
-            accel: a,
-            power,
-            h: dt,
+        let step = if stops {
+            let piece = Piece {
+                t,
+                state,
+                accel: a,
+                power,
+                h: dt,
+            };
+            advance(system, config.integrator, piece, &mut run)
+        } else {
+            // Without stops a step is one piece.
+            piece_step(system, config.integrator, (t, &state), (&a, power), dt).map(
+                |(end, work, half)| {
+                    run.add_work(1.0, work);
+                    (end, state.1, half)
+                },
+            )
         };
-        let (next, before, half) = match advance(system, config.integrator, piece, &mut run) {
+        let (next, before, half) = match step {
             Ok(x) => x,
             Err(e) => return Err(run.failed(t, i, e)),
         };
@@ -232,10 +252,9 @@ where
                 return Err(run.failed(t_next, i + 1, e));
             }
         }
-        energies = match run.guard.check(arm, &state.0, &state.1) {
-            Ok(e) => e,
-            Err(reason) => return Err(run.blow_up(t_next, i + 1, reason)),
-        };
+        if let Err(reason) = run.guard.check_bounds(&state.0, &state.1) {
+            return Err(run.blow_up(t_next, i + 1, reason));
+        }
     }
     Ok(run.finish())
 }
@@ -256,7 +275,9 @@ where
     let stops = system.stops.is_active().then_some(&system.stops);
     let mut contacts = 0;
     loop {
-        let (end, work, half) = piece_step(system, kind, &piece, piece.h)?;
+        let start = (piece.t, &piece.state);
+        let (end, work, half) =
+            piece_step(system, kind, start, (&piece.accel, piece.power), piece.h)?;
         let contact = stops.and_then(|s| fixed_step_contact(s, &piece.state, &end, piece.h));
         let Some((theta, joints)) = contact else {
             run.add_work(1.0, work);
@@ -273,7 +294,8 @@ where
         // Step to the contact, hit the stop there, and take the rest of the step from it.
         let h = theta * piece.h;
         let t = piece.t + h;
-        let (at, work, half) = piece_step(system, kind, &piece, h)?;
+        let start = (piece.t, &piece.state);
+        let (at, work, half) = piece_step(system, kind, start, (&piece.accel, piece.power), h)?;
         run.add_work(1.0, work);
         if half > 0.0 {
             let p_end = system.power_at(t, &at.0, &at.1)?;
@@ -295,26 +317,28 @@ where
     }
 }
 
-/// One step of `kind` of length `h` from the start of `piece`: the new state, the work done
-/// so far over it, and for the first-order schemes the half-length whose end power is
-/// still to be added (0 for RK4, whose quadrature is complete).
+/// One step of `kind` of length `h` from `(t, state)`, with the acceleration and power
+/// there: the new state, the work done so far over it, and for the first-order schemes the
+/// half-length whose end power is still to be added (0 for RK4, whose quadrature is
+/// complete).
+#[inline(always)]
 fn piece_step<const N: usize, D, I>(
     system: &System<'_, N, D, I>,
     kind: IntegratorKind,
-    piece: &Piece<N>,
+    (t, state): (f64, &State<N>),
+    (accel, power): (&SVector<f64, N>, Power),
     h: f64,
 ) -> Result<(State<N>, Power, f64), StepError>
 where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    let (q, qd) = (&piece.state.0, &piece.state.1);
+    let (q, qd) = (&state.0, &state.1);
     if kind == IntegratorKind::Rk4 {
-        let (state, work) =
-            rk4_with_work(system, piece.t, (q, qd), (&piece.accel, piece.power), h)?;
+        let (state, work) = rk4_with_work(system, t, (q, qd), (accel, power), h)?;
         return Ok((state, work, 0.0));
     }
-    let state = fixed_step_from(kind, system, piece.t, q, qd, &piece.accel, h)?;
+    let state = fixed_step_from(kind, system, t, q, qd, accel, h)?;
     let half = 0.5 * h;
-    Ok((state, (half * piece.power.0, half * piece.power.1), half))
+    Ok((state, (half * power.0, half * power.1), half))
 }

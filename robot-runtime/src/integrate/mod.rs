@@ -93,7 +93,9 @@ mod stop_events;
 use nalgebra::SVector;
 
 use crate::dynamics::Dynamics;
-use crate::forward::{DynamicsError, Hold, forward_dynamics_with, held_accelerations};
+use crate::forward::{
+    DynamicsError, Hold, forward_dynamics_with, held_accelerations, unconstrained_and_energies,
+};
 use crate::input::{InputError, TorqueInput};
 use crate::stops::JointStops;
 use crate::trajectory::{IntegratorStats, Sample, Trajectory, Work};
@@ -172,7 +174,7 @@ where
 
     /// [`System::evaluate`]; with `release_stops` false a joint resting on a stop stays
     /// held whatever the torque holding it comes to (see [`held_accelerations`]).
-    #[inline]
+    #[inline(always)]
     fn evaluate_with(
         &self,
         t: f64,
@@ -180,26 +182,81 @@ where
         qd: &SVector<f64, N>,
         release_stops: bool,
     ) -> Result<(SVector<f64, N>, SVector<f64, N>), StepError> {
-        let tau = self.input.torque(t, q, qd)?;
-        if let Some(k) = tau.iter().position(|x| !x.is_finite()) {
-            return Err(InputError::NonFinite {
-                joint: k + 1,
-                t,
-                value: tau[k],
-            }
-            .into());
-        }
-        let qdd = if self.resting_on_stops(q, qd) {
+        let tau = self.torque(t, q, qd)?;
+        Ok((tau, self.accelerations(q, qd, &tau, release_stops)?))
+    }
+
+    /// Forward dynamics under the friction law, with the joints resting on a stop held
+    /// there (see [`held_accelerations`]).
+    #[inline(always)]
+    fn accelerations(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+        release_stops: bool,
+    ) -> Result<SVector<f64, N>, DynamicsError> {
+        if self.resting_on_stops(q, qd) {
             let (stops, friction) = (&self.stops, self.friction);
-            held_accelerations(self.arm, (q, qd, &tau), friction, stops, release_stops)?.0
+            Ok(held_accelerations(self.arm, (q, qd, tau), friction, stops, release_stops)?.0)
         } else {
-            forward_dynamics_with(self.arm, q, qd, &tau, self.friction)?
+            forward_dynamics_with(self.arm, q, qd, tau, self.friction)
+        }
+    }
+
+    /// The torque law at `(t, q, qd)`, which must be finite.
+    #[inline(always)]
+    fn torque(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, StepError> {
+        let tau = self.input.torque(t, q, qd)?;
+        // Without branches; which joint only when one is not finite.
+        if tau.iter().fold(true, |ok, x| ok & x.is_finite()) {
+            return Ok(tau);
+        }
+        Err(non_finite_torque(t, &tau))
+    }
+
+    /// [`System::evaluate_with`] and the energies `(T, P)` at the same state (whatever the
+    /// evaluation comes to), as a sample or a blow-up check needs them: where no joint is
+    /// held, forward dynamics and the energies in one call
+    /// ([`Dynamics::forward_dynamics_and_energies`]), which shares what they have in common.
+    /// The values are those of the separate calls.
+    #[inline(always)]
+    fn evaluate_with_energies(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        release_stops: bool,
+    ) -> (
+        Result<(SVector<f64, N>, SVector<f64, N>), StepError>,
+        (f64, f64),
+    ) {
+        let arm = self.arm;
+        let apart = || (arm.kinetic_energy(q, qd), arm.potential_energy(q));
+        let tau = match self.torque(t, q, qd) {
+            Ok(tau) => tau,
+            Err(e) => return (Err(e), apart()),
         };
-        Ok((tau, qdd))
+        // A joint held (on a stop, or stuck under stick-slip: the cases where
+        // `accelerations` takes the held-joint solver) needs its own path.
+        let c = &self.coefficients.1;
+        let stuck = |i: usize| qd[i] == 0.0 && c[i] > 0.0;
+        let stick_slip = self.friction == FrictionModel::StickSlip;
+        if (stick_slip && (0..N).any(stuck)) || self.resting_on_stops(q, qd) {
+            let qdd = self.accelerations(q, qd, &tau, release_stops);
+            return (qdd.map(|a| (tau, a)).map_err(Into::into), apart());
+        }
+        let (qdd, energies) = unconstrained_and_energies(arm, q, qd, &tau, self.friction);
+        (qdd.map(|a| (tau, a)).map_err(Into::into), energies)
     }
 
     /// Whether any joint rests on a stop at `(q, qd)`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn resting_on_stops(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> bool {
         self.stops_active && (0..N).any(|i| self.stops.resting(i, q[i], qd[i]).is_some())
     }
@@ -219,20 +276,21 @@ where
 
     /// The power of the torques `tau` and of friction at velocities `qd` (held joints are at
     /// rest: neither does work on them).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn power(&self, tau: &SVector<f64, N>, qd: &SVector<f64, N>) -> Power {
         let (b, c) = &self.coefficients;
-        let (mut input, mut friction) = (0.0, 0.0);
-        for i in 0..N {
-            let v = qd[i];
-            input += tau[i] * v;
-            friction += match self.friction {
-                FrictionModel::Smooth { velocity_scale } => {
-                    (b[i] * v + c[i] * (v / velocity_scale).tanh()) * v
-                }
-                FrictionModel::Exact | FrictionModel::StickSlip => b[i] * v * v + c[i] * v.abs(),
-            };
-        }
+        let input = sum::<N>(|i| tau[i] * qd[i]);
+        // The law chosen once, not per joint: the sums are then straight-line code.
+        let friction = match self.friction {
+            FrictionModel::Smooth { velocity_scale } => sum::<N>(|i| {
+                let v = qd[i];
+                (b[i] * v + c[i] * (v / velocity_scale).tanh()) * v
+            }),
+            FrictionModel::Exact | FrictionModel::StickSlip => sum::<N>(|i| {
+                let v = qd[i];
+                b[i] * v * v + c[i] * v.abs()
+            }),
+        };
         (input, friction)
     }
 
@@ -248,7 +306,7 @@ where
         Ok(self.power(&tau, qd))
     }
 
-    #[inline]
+    #[inline(always)]
     fn accel(
         &self,
         t: f64,
@@ -259,7 +317,7 @@ where
     }
 
     /// The accelerations and the power at `(t, q, qd)`.
-    #[inline]
+    #[inline(always)]
     fn accel_power(
         &self,
         t: f64,
@@ -270,7 +328,7 @@ where
     }
 
     /// [`System::accel_power`], the stops' holds kept unless `release_stops`.
-    #[inline]
+    #[inline(always)]
     fn accel_power_with(
         &self,
         t: f64,
@@ -281,6 +339,41 @@ where
         let (tau, qdd) = self.evaluate_with(t, q, qd, release_stops)?;
         Ok((qdd, self.power(&tau, qd)))
     }
+
+    /// [`System::accel_power_with`] and the energies at the same state (see
+    /// [`System::evaluate_with_energies`]).
+    #[inline(always)]
+    fn accel_power_energies_with(
+        &self,
+        t: f64,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        release_stops: bool,
+    ) -> Result<(SVector<f64, N>, Power, (f64, f64)), StepError> {
+        let (evaluation, energies) = self.evaluate_with_energies(t, q, qd, release_stops);
+        let (tau, qdd) = evaluation?;
+        Ok((qdd, self.power(&tau, qd), energies))
+    }
+}
+
+/// `term(0) + term(1) + ...` over the joints, in that order, from the first term (from
+/// `0.0 +` it would differ only in turning a -0.0 into +0.0, which the work's sums, from
+/// +0.0, do anyway).
+#[inline(always)]
+fn sum<const N: usize>(term: impl Fn(usize) -> f64) -> f64 {
+    (0..N).map(term).reduce(|s, x| s + x).unwrap_or(0.0)
+}
+
+/// The error of a torque that is not finite: its first joint that is not.
+#[cold]
+fn non_finite_torque<const N: usize>(t: f64, tau: &SVector<f64, N>) -> StepError {
+    let k = tau.iter().position(|x| !x.is_finite()).unwrap_or(0);
+    InputError::NonFinite {
+        joint: k + 1,
+        t,
+        value: tau[k],
+    }
+    .into()
 }
 
 /// A state `(q, qd)`: joint positions and velocities.
@@ -293,39 +386,79 @@ struct Guard {
 }
 
 impl Guard {
+    /// The bounds and the energy of one state: its energies.
     fn check<const N: usize, D: Dynamics<N> + ?Sized>(
         &self,
         arm: &D,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<(f64, f64), BlowUpReason> {
+        self.check_bounds(q, qd)?;
+        self.check_energy((arm.kinetic_energy(q, qd), arm.potential_energy(q)))
+    }
+
+    /// The positions and velocities of one state: finite and within their bounds.
+    #[inline(always)]
+    fn check_bounds<const N: usize>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Result<(), BlowUpReason> {
+        // One comparison a number, without branches: false for NaN, and for infinity too
+        // since the bounds are taken at most f64::MAX; the reason only when one fails.
+        let (max_q, max_qd) = (
+            self.limits.max_abs_q.min(f64::MAX),
+            self.limits.max_abs_qd.min(f64::MAX),
+        );
+        let within = (0..N).fold(true, |ok, i| {
+            ok & (q[i].abs() <= max_q) & (qd[i].abs() <= max_qd)
+        });
+        if within {
+            Ok(())
+        } else {
+            Err(self.out_of_bounds(q, qd))
+        }
+    }
+
+    /// Why [`Guard::check_bounds`] failed: the first joint's first fault.
+    #[cold]
+    fn out_of_bounds<const N: usize>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> BlowUpReason {
         for i in 0..N {
             if !q[i].is_finite() {
-                return Err(BlowUpReason::NonFinite {
+                return BlowUpReason::NonFinite {
                     what: "a joint position",
-                });
+                };
             }
             if !qd[i].is_finite() {
-                return Err(BlowUpReason::NonFinite {
+                return BlowUpReason::NonFinite {
                     what: "a joint velocity",
-                });
+                };
             }
             if q[i].abs() > self.limits.max_abs_q {
-                return Err(BlowUpReason::Position {
+                return BlowUpReason::Position {
                     joint: i + 1,
                     value: q[i],
                     bound: self.limits.max_abs_q,
-                });
+                };
             }
             if qd[i].abs() > self.limits.max_abs_qd {
-                return Err(BlowUpReason::Velocity {
+                return BlowUpReason::Velocity {
                     joint: i + 1,
                     value: qd[i],
                     bound: self.limits.max_abs_qd,
-                });
+                };
             }
         }
-        let (kin, pot) = (arm.kinetic_energy(q, qd), arm.potential_energy(q));
+        unreachable!("a state out of bounds has a joint out of bounds")
+    }
+
+    /// The energies `(T, P)` of a state within its bounds: a finite total within the bound.
+    #[inline(always)]
+    fn check_energy(&self, (kin, pot): (f64, f64)) -> Result<(f64, f64), BlowUpReason> {
         let e = kin + pot;
         if !e.is_finite() {
             return Err(BlowUpReason::NonFinite {
@@ -340,6 +473,14 @@ impl Guard {
         }
         Ok((kin, pot))
     }
+}
+
+/// Why a sample could not be recorded.
+enum SampleError {
+    /// Its state has blown up (its energy).
+    BlowUp(BlowUpReason),
+    /// Its evaluation failed.
+    Step(StepError),
 }
 
 /// Runs a simulation of `arm` driven by `input` as `config` says.
@@ -411,7 +552,7 @@ impl<const N: usize> Run<N> {
     }
 
     /// Adds `h` times a weighted power to the work.
-    #[inline]
+    #[inline(always)]
     fn add_work(&mut self, h: f64, (input, friction): Power) {
         self.work.input += h * input;
         self.work.friction += h * friction;
@@ -423,6 +564,13 @@ impl<const N: usize> Run<N> {
             step,
             reason,
             trajectory: Box::new(self.finish()),
+        }
+    }
+
+    fn sample_failed(self, t: f64, step: usize, e: SampleError) -> SimError<N> {
+        match e {
+            SampleError::BlowUp(reason) => self.blow_up(t, step, reason),
+            SampleError::Step(e) => self.failed(t, step, e),
         }
     }
 
@@ -456,22 +604,32 @@ impl<const N: usize> Run<N> {
         }
     }
 
-    /// Evaluates and records the sample `i` at `(t, q, qd)` with known energies; returns qdd
-    /// and the power there.
-    #[inline]
-    fn record<D, I>(
+    /// Evaluates and records the sample at `(t, q, qd)`, whose positions and velocities have
+    /// passed their checks ([`Guard::check_bounds`]); its energies too, and unless
+    /// `first` (the run's start, checked before) whether they have blown up, which comes
+    /// before any failure of the evaluation. Returns qdd and the power there.
+    #[inline(always)]
+    fn sample<D, I>(
         &mut self,
         system: &System<'_, N, D, I>,
         t: f64,
         state: &State<N>,
-        energies: (f64, f64),
-    ) -> Result<(SVector<f64, N>, Power), StepError>
+        first: bool,
+    ) -> Result<(SVector<f64, N>, Power), SampleError>
     where
         D: Dynamics<N> + ?Sized,
         I: TorqueInput<N> + ?Sized,
     {
+        let (evaluation, energies) = system.evaluate_with_energies(t, &state.0, &state.1, true);
+        let energies = if first {
+            energies
+        } else {
+            self.guard
+                .check_energy(energies)
+                .map_err(SampleError::BlowUp)?
+        };
         self.stats.function_evaluations += 1;
-        let (tau, qdd) = system.evaluate(t, &state.0, &state.1)?;
+        let (tau, qdd) = evaluation.map_err(SampleError::Step)?;
         self.trajectory.push(Sample {
             t,
             q: state.0,

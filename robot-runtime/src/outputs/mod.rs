@@ -74,11 +74,13 @@ pub fn write_csv_every<const N: usize, D: Dynamics<N>>(
         traj.len() / every + 2,
     )
     .with_dof(traj.dof());
-    let last_index = traj.len().saturating_sub(1);
-    for (i, s) in traj.samples().iter().enumerate() {
-        if i % every == 0 || i == last_index {
-            kept.push(*s);
-        }
+    // Every k-th sample and the last, without a division per sample.
+    let samples = traj.samples();
+    for s in samples.iter().step_by(every) {
+        kept.push(*s);
+    }
+    if let Some(last) = samples.last().filter(|_| (samples.len() - 1) % every != 0) {
+        kept.push(*last);
     }
     kept.set_stats(traj.stats());
     kept.write_csv(path)

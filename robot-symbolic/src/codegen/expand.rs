@@ -226,6 +226,11 @@ fn vector(outs: &[TokenStream]) -> TokenStream {
     quote!(::robot_sim::nalgebra::SVector::<f64, #n>::from([#(#outs),*]))
 }
 
+/// Largest forward-dynamics program (in nodes) whose body is repeated, with the energies,
+/// in `forward_dynamics_and_energies`: the 7-joint Panda's is well within it; a 20-joint
+/// chain's would double a long compile for a few percent of a run.
+const FUSED_LIMIT: usize = 2500;
+
 /// The impl of `Dynamics<N>` from the programs.
 fn dynamics_impl(ident: &Ident, ps: &Programs, n: usize) -> TokenStream {
     let n_lit = Literal::usize_unsuffixed(n);
@@ -268,6 +273,26 @@ fn dynamics_impl(ident: &Ident, ps: &Programs, n: usize) -> TokenStream {
     let fd = body_with(&ps.forward_dynamics, "tau");
     let (fd_stmts, fd_qdd) = (&fd.stmts, vector(&fd.outputs[..n]));
     let (fd_piv, fd_diag) = (&fd.outputs[n..2 * n], &fd.outputs[2 * n..]);
+    // Forward dynamics and the energies in one body, where it is small enough to repeat:
+    // the compiler computes what they share (the trigonometry, link quantities) once.
+    let fused = (ps.forward_dynamics.nodes().len() <= FUSED_LIMIT).then(|| {
+        quote! {
+            #[inline]
+            fn forward_dynamics_and_energies(&self, q: &#sv, qd: &#sv, tau: &#sv)
+                -> (::core::result::Result<#sv, ::robot_sim::DynamicsError>, (f64, f64))
+            {
+                let qdd = {
+                    #fd_stmts
+                    ::robot_sim::forward::checked_accelerations(
+                        self, (q, qd, tau), #fd_qdd, [#(#fd_piv),*], [#(#fd_diag),*],
+                    )
+                };
+                let kinetic = { #ke_stmts #ke_ret };
+                let potential = { #pe_stmts #pe_ret };
+                (qdd, (kinetic, potential))
+            }
+        }
+    });
     let points = jp
         .outputs
         .chunks(3)
@@ -312,6 +337,7 @@ fn dynamics_impl(ident: &Ident, ps: &Programs, n: usize) -> TokenStream {
                     self, (q, qd, tau), #fd_qdd, [#(#fd_piv),*], [#(#fd_diag),*],
                 )
             }
+            #fused
             #[inline]
             fn terms(&self, #t_q: &#sv, #t_qd: &#sv) -> ::robot_sim::Terms<#n_lit> {
                 #t_stmts
