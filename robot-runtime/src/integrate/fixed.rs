@@ -195,6 +195,31 @@ pub(super) fn run_fixed<const N: usize, D, I>(
     config: &SimConfig<N>,
     start: State<N>,
     n: usize,
+    run: Run<N>,
+) -> Result<Trajectory<N>, SimError<N>>
+where
+    D: Dynamics<N> + ?Sized,
+    I: TorqueInput<N> + ?Sized,
+{
+    // RK4 without stops or stick-slip, the common case, in a loop of its own: what it does
+    // not need is compiled out of it.
+    let plain = config.integrator == IntegratorKind::Rk4
+        && !system.stops.is_active()
+        && system.friction != FrictionModel::StickSlip;
+    if plain {
+        fixed_loop::<true, N, D, I>(system, config, start, n, run)
+    } else {
+        fixed_loop::<false, N, D, I>(system, config, start, n, run)
+    }
+}
+
+/// The loop of [`run_fixed`]; `PLAIN`: RK4 without stops or stick-slip.
+#[inline(always)]
+fn fixed_loop<const PLAIN: bool, const N: usize, D, I>(
+    system: &System<'_, N, D, I>,
+    config: &SimConfig<N>,
+    start: State<N>,
+    n: usize,
     mut run: Run<N>,
 ) -> Result<Trajectory<N>, SimError<N>>
 where
@@ -203,8 +228,14 @@ where
 {
     let dt = config.dt;
     let mut state = start;
-    let extra = extra_evaluations(config.integrator);
-    let stops = system.stops.is_active();
+    let kind = if PLAIN {
+        IntegratorKind::Rk4
+    } else {
+        config.integrator
+    };
+    let extra = extra_evaluations(kind);
+    let stops = !PLAIN && system.stops.is_active();
+    let stick_slip = !PLAIN && system.friction == FrictionModel::StickSlip;
     // First-order schemes integrate the power by the trapezoidal rule over each step: the
     // half at the step's end is added once the end's power is known (the next sample).
     let mut pending_half = 0.0;
@@ -228,15 +259,13 @@ where
                 power,
                 h: dt,
             };
-            advance(system, config.integrator, piece, &mut run)
+            advance(system, kind, piece, &mut run)
         } else {
             // Without stops a step is one piece.
-            piece_step(system, config.integrator, (t, &state), (&a, power), dt).map(
-                |(end, work, half)| {
-                    run.add_work(1.0, work);
-                    (end, state.1, half)
-                },
-            )
+            piece_step(system, kind, (t, &state), (&a, power), dt).map(|(end, work, half)| {
+                run.add_work(1.0, work);
+                (end, state.1, half)
+            })
         };
         let (next, before, half) = match step {
             Ok(x) => x,
@@ -247,7 +276,7 @@ where
         run.stats.accepted_steps += 1;
         run.stats.function_evaluations += extra;
         let t_next = (i + 1) as f64 * dt;
-        if system.friction == FrictionModel::StickSlip {
+        if stick_slip {
             if let Err(e) = land_sticking(system, t_next, &before, &mut state) {
                 return Err(run.failed(t_next, i + 1, e));
             }
