@@ -6,7 +6,7 @@ use nalgebra::SVector;
 
 use super::stick_slip::{crossing_estimate, first_crossing, settle_slow};
 use super::stop_events::{self, dense_contact};
-use super::{Power, Run, SimConfig, SimError, State, StepError, System};
+use super::{Energies, Power, Run, SimConfig, SimError, State, StepError, System};
 use crate::dynamics::Dynamics;
 use crate::forward::{DynamicsError, FrictionModel};
 use crate::input::TorqueInput;
@@ -62,7 +62,7 @@ pub(super) struct DpStep<const N: usize> {
     /// The power at each stage (`p7` at `end_state`).
     powers: [Power; 7],
     /// The energies `(T, P)` at `end_state` (computed with its stage, for the blow-up check).
-    end_energies: (f64, f64),
+    end_energies: Energies,
     /// The fifth-order minus the fourth-order solution, the local error estimate.
     error: State<N>,
 }

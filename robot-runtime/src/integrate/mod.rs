@@ -136,6 +136,12 @@ impl<const N: usize, D: ?Sized, I: ?Sized> Copy for System<'_, N, D, I> {}
 /// The power flowing into the arm at one state: `(tau . qd, F(qd) . qd)`, W.
 pub(crate) type Power = (f64, f64);
 
+/// The energies `(T, P)` of a state, J.
+pub(crate) type Energies = (f64, f64);
+
+/// An evaluation of the right-hand side: `(tau, qdd)`.
+type Evaluation<const N: usize> = Result<(SVector<f64, N>, SVector<f64, N>), StepError>;
+
 impl<'a, const N: usize, D, I> System<'a, N, D, I>
 where
     D: Dynamics<N> + ?Sized,
@@ -232,10 +238,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         release_stops: bool,
-    ) -> (
-        Result<(SVector<f64, N>, SVector<f64, N>), StepError>,
-        (f64, f64),
-    ) {
+    ) -> (Evaluation<N>, Energies) {
         let arm = self.arm;
         let apart = || (arm.kinetic_energy(q, qd), arm.potential_energy(q));
         let tau = match self.torque(t, q, qd) {
@@ -349,7 +352,7 @@ where
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         release_stops: bool,
-    ) -> Result<(SVector<f64, N>, Power, (f64, f64)), StepError> {
+    ) -> Result<(SVector<f64, N>, Power, Energies), StepError> {
         let (evaluation, energies) = self.evaluate_with_energies(t, q, qd, release_stops);
         let (tau, qdd) = evaluation?;
         Ok((qdd, self.power(&tau, qd), energies))
@@ -392,7 +395,7 @@ impl Guard {
         arm: &D,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
-    ) -> Result<(f64, f64), BlowUpReason> {
+    ) -> Result<Energies, BlowUpReason> {
         self.check_bounds(q, qd)?;
         self.check_energy((arm.kinetic_energy(q, qd), arm.potential_energy(q)))
     }
@@ -458,7 +461,7 @@ impl Guard {
 
     /// The energies `(T, P)` of a state within its bounds: a finite total within the bound.
     #[inline(always)]
-    fn check_energy(&self, (kin, pot): (f64, f64)) -> Result<(f64, f64), BlowUpReason> {
+    fn check_energy(&self, (kin, pot): Energies) -> Result<Energies, BlowUpReason> {
         let e = kin + pot;
         if !e.is_finite() {
             return Err(BlowUpReason::NonFinite {
