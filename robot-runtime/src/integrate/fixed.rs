@@ -201,11 +201,11 @@ where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
-    // RK4 without stops or stick-slip, the common case, in a loop of its own: what it does
-    // not need is compiled out of it.
+    // RK4 under the exact friction law without stops, the common case, in a loop of its
+    // own: what it does not need is compiled out of it.
     let plain = config.integrator == IntegratorKind::Rk4
         && !system.stops.is_active()
-        && system.friction != FrictionModel::StickSlip;
+        && system.friction == FrictionModel::Exact;
     if plain {
         fixed_loop::<true, N, D, I>(system, config, start, n, run)
     } else {
@@ -213,7 +213,7 @@ where
     }
 }
 
-/// The loop of [`run_fixed`]; `PLAIN`: RK4 without stops or stick-slip.
+/// The loop of [`run_fixed`]; `PLAIN`: RK4 under the exact friction law without stops.
 #[inline(always)]
 fn fixed_loop<const PLAIN: bool, const N: usize, D, I>(
     system: &System<'_, N, D, I>,
@@ -226,6 +226,18 @@ where
     D: Dynamics<N> + ?Sized,
     I: TorqueInput<N> + ?Sized,
 {
+    // Under PLAIN the system's law and stops are constants the compiler folds.
+    let plain_system;
+    let system = if PLAIN {
+        plain_system = System {
+            friction: FrictionModel::Exact,
+            stops_active: false,
+            ..*system
+        };
+        &plain_system
+    } else {
+        system
+    };
     let dt = config.dt;
     let mut state = start;
     let kind = if PLAIN {

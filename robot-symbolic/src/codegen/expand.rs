@@ -231,6 +231,10 @@ fn vector(outs: &[TokenStream]) -> TokenStream {
 /// chain's would double a long compile for a few percent of a run.
 const FUSED_LIMIT: usize = 2500;
 
+/// Largest `forward_dynamics_and_energies` (in nodes of its three programs) inlined always:
+/// the 2R's (about 120).
+const FUSED_INLINE_LIMIT: usize = 256;
+
 /// The impl of `Dynamics<N>` from the programs.
 fn dynamics_impl(ident: &Ident, ps: &Programs, n: usize) -> TokenStream {
     let n_lit = Literal::usize_unsuffixed(n);
@@ -275,9 +279,24 @@ fn dynamics_impl(ident: &Ident, ps: &Programs, n: usize) -> TokenStream {
     let (fd_piv, fd_diag) = (&fd.outputs[n..2 * n], &fd.outputs[2 * n..]);
     // Forward dynamics and the energies in one body, where it is small enough to repeat:
     // the compiler computes what they share (the trigonometry, link quantities) once.
+    let fused_size = [
+        &ps.forward_dynamics,
+        &ps.kinetic_energy,
+        &ps.potential_energy,
+    ]
+    .iter()
+    .map(|p| p.nodes().len())
+    .sum::<usize>();
+    // A small arm's body goes into the run's loop: there the call and the wait for its
+    // result cost more than the body (the 2R's runs some 3 % faster; the Panda's slower).
+    let inline = if fused_size <= FUSED_INLINE_LIMIT {
+        quote!(#[inline(always)])
+    } else {
+        quote!(#[inline])
+    };
     let fused = (ps.forward_dynamics.nodes().len() <= FUSED_LIMIT).then(|| {
         quote! {
-            #[inline]
+            #inline
             fn forward_dynamics_and_energies(&self, q: &#sv, qd: &#sv, tau: &#sv)
                 -> (::core::result::Result<#sv, ::robot_sim::DynamicsError>, (f64, f64))
             {
