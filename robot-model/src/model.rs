@@ -64,7 +64,7 @@ impl<const N: usize> RuntimeModel<N> {
 
     /// An arm of at most `N` joints in an `N`-joint interface: the joints beyond the
     /// model's are decoupled, of unit inertia, unactuated, and stay at rest
-    /// ([`Dynamics::dof`] tells how many are real). One pipeline instantiated for, say,
+    /// ([`Dynamics::dof`](robot_runtime::Dynamics::dof) tells how many are real). One pipeline instantiated for, say,
     /// `N = 32` then runs every arm of 9 to 32 joints.
     pub fn padded(model: &Model) -> Result<Self, RuntimeModelError> {
         Self::check_padded(model)?;
