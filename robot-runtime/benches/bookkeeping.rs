@@ -31,6 +31,9 @@
 //! the loop over its step from runs interleaved pairwise (the same load on both), median
 //! of 15 pairs.
 
+// The macro's expansion names `::robot_sim::...`: this crate serves.
+extern crate robot_runtime as robot_sim;
+
 use std::cell::Cell;
 use std::hint::black_box;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,9 +45,12 @@ use robot_runtime::input::{ExprTorque, InputError, TorqueInput};
 use robot_runtime::integrate::{IntegratorKind, SimConfig, System, rk4_step, simulate, step};
 use robot_runtime::nalgebra::SVector;
 use robot_runtime::{Dynamics, Trajectory};
-use robot_sim::models::Planar2R;
 
-#[robot_sim::model("../examples/models/panda.toml")]
+/// The lecture's arm, as the facade's `robot_sim::models::Planar2R`.
+#[robot_macros::model("../models/planar_2r.toml")]
+struct Planar2R;
+
+#[robot_macros::model("../examples/models/panda.toml")]
 struct Panda;
 
 /// The step (and sample interval) of every run, s.
