@@ -61,6 +61,7 @@
 //! | feature | adds | pulls in |
 //! |---|---|---|
 //! | `symbolic` | `robot_sim::symbolic` (the symbolic core: parse, derive, print) and `runtime_model` (model files loaded at run time: the robot-model crate) | robot-symbolic (without its macro expansion), robot-model |
+//! | `jit` | run-time models compiled to machine code when they load (implies `symbolic`; Rust 1.95) | robot-model's Cranelift back end |
 //! | `plots` | `plot`, `animate` (GIF), `html` (arm.html), `control::plots`, a run's GIF and page (`outputs`) | plotters, png, gif |
 //! | `sweeps` | `sweep`: parameter sweeps on a thread pool | rayon |
 //! | `text-torques` | `ExprTorque`: torques from text expressions (`simulate --tau`) | evalexpr |

@@ -8,7 +8,7 @@ use oracle::random_arm::{ArbArm, arb_arm, arb_framed_arm, random_state};
 use oracle::{NumArm, rel_err};
 use proptest::prelude::*;
 use robot_symbolic::ParamMode;
-use robot_symbolic::codegen::{Program, Programs, Strategy, choose};
+use robot_symbolic::codegen::{Budget, Program, Programs, Strategy, choose};
 use robot_symbolic::model::Model;
 use std::collections::HashMap;
 
@@ -55,8 +55,14 @@ fn check_model(
         ParamMode::Symbolic
     };
     let choice = choose(model, &mode, strategy).unwrap();
-    if strategy == Strategy::Auto && n > 6 {
-        prop_assert!(choice.closed_form.is_empty(), "large arms are recursive");
+    if strategy == Strategy::Auto && !choice.closed_form.is_empty() {
+        // The automatic strategy takes a closed form only where it was derived within its
+        // budget (a large arm of mostly prismatic joints has a cheap one), never past it.
+        prop_assert!(
+            choice.closed_form_units <= Budget::AUTO.units,
+            "closed form beyond the automatic budget: {} units",
+            choice.closed_form_units
+        );
     }
     let tapes = Tapes {
         ps: &choice.programs,
@@ -222,4 +228,19 @@ fn the_frames_fixture_matches_the_oracle() {
             check_model(&model, &arm, folded, strategy).unwrap();
         }
     }
+}
+
+#[test]
+fn a_mostly_prismatic_7_joint_arm_may_take_a_closed_form_and_still_matches() {
+    // Found by proptest: five prismatic joints of seven make the closed form cheap enough
+    // for the automatic strategy; the programs must still match the oracle.
+    let seed = 1_199_411_765_812_206_752;
+    let arm = ArbArm {
+        toml: oracle::random_arm::random_arm_toml(seed, 7, "standard", true),
+        n: 7,
+        dh: "standard",
+        prismatic: true,
+        seed,
+    };
+    check_arm(&arm, false).unwrap();
 }
