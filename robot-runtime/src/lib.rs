@@ -7,12 +7,14 @@
 //! summary.json: serde, serde_json). Without them the crate needs nalgebra and thiserror only.
 
 pub mod atomic;
+pub mod batch;
 pub mod control;
 pub mod dynamics;
 pub mod forward;
 pub mod input;
 pub mod integrate;
 pub mod kinematics;
+pub mod lanes;
 pub mod outputs;
 mod scheme;
 pub mod stops;
@@ -27,6 +29,7 @@ pub mod html;
 #[cfg(feature = "plots")]
 pub mod plot;
 
+pub use batch::BatchDynamics;
 pub use control::{ClosedLoop, Controller};
 pub use dynamics::{Dynamics, Terms, sign};
 pub use forward::{DynamicsError, FrictionModel, forward_dynamics};
@@ -35,5 +38,6 @@ pub use input::ExprTorque;
 pub use input::{ConstantTorque, TorqueInput, ZeroTorque};
 pub use integrate::{IntegratorKind, SimConfig, SimError, simulate};
 pub use kinematics::Kinematics;
+pub use lanes::Lanes;
 pub use nalgebra;
 pub use trajectory::{Sample, Trajectory};

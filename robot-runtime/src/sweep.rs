@@ -9,9 +9,12 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 use thiserror::Error;
 
+use crate::batch::{BatchDynamics, rk4_run_lanes};
 use crate::dynamics::Dynamics;
+use crate::forward::DynamicsError;
 use crate::input::TorqueInput;
 use crate::integrate::{SimConfig, SimError, simulate};
+use crate::lanes::{lane, pack};
 use crate::trajectory::Trajectory;
 
 /// One simulation of a sweep.
@@ -123,4 +126,58 @@ pub fn grid2<A: Clone, B: Clone>(a: &[A], b: &[B]) -> Vec<(A, B)> {
     a.iter()
         .flat_map(|x| b.iter().map(move |y| (x.clone(), y.clone())))
         .collect()
+}
+
+/// Where a state of [`rk4_final_states`] ends: its final `(q, qd)`, or why forward dynamics
+/// failed on the way.
+pub type FinalState<const N: usize> = Result<(SVector<f64, N>, SVector<f64, N>), DynamicsError>;
+
+/// `steps` RK4 steps of size `dt` from each `(q0, qd0)` under its constant torque `tau`, the
+/// states taken `L` at a time over lanes ([`crate::batch`]) and the groups shared out over
+/// `threads` threads; the final states in the order of `states`, each bit for bit what
+/// [`crate::integrate::rk4_step`] repeated gives (friction
+/// [`crate::FrictionModel::Exact`], no joint stops). A group
+/// in which some state fails is rerun state by state, so that one failure costs only its
+/// own result.
+pub fn rk4_final_states<const N: usize, const L: usize, D>(
+    arm: &D,
+    states: &[[SVector<f64, N>; 3]],
+    dt: f64,
+    steps: usize,
+    threads: usize,
+) -> Result<Vec<FinalState<N>>, SweepError>
+where
+    D: BatchDynamics<N> + Sync + ?Sized,
+{
+    let groups: Vec<&[[SVector<f64, N>; 3]]> = states.chunks(L).collect();
+    let done = par_map(&groups, threads, |group| -> Vec<FinalState<N>> {
+        // A short last group repeats its last state in the spare lanes.
+        let pick = |j: usize| std::array::from_fn(|k| group[k.min(group.len() - 1)][j]);
+        let (q, qd, tau) = (pack::<N, L>(&pick(0)), pack(&pick(1)), pack(&pick(2)));
+        match rk4_run_lanes(arm, (q, qd), &tau, dt, steps) {
+            Ok((q, qd)) => (0..group.len())
+                .map(|k| Ok((lane(&q, k), lane(&qd, k))))
+                .collect(),
+            Err(_) => group.iter().map(|s| rk4_alone(arm, s, dt, steps)).collect(),
+        }
+    })?;
+    Ok(done.into_iter().flatten().collect::<Vec<_>>())
+}
+
+/// One state of [`rk4_final_states`] alone (one lane).
+fn rk4_alone<const N: usize, D: BatchDynamics<N> + ?Sized>(
+    arm: &D,
+    [q0, qd0, tau]: &[SVector<f64, N>; 3],
+    dt: f64,
+    steps: usize,
+) -> FinalState<N> {
+    let (q, qd) = rk4_run_lanes::<N, 1, D>(
+        arm,
+        (pack(&[*q0]), pack(&[*qd0])),
+        &pack(&[*tau]),
+        dt,
+        steps,
+    )
+    .map_err(|e| e.error)?;
+    Ok((lane(&q, 0), lane(&qd, 0)))
 }

@@ -103,6 +103,8 @@ struct Emitter<'p> {
     param: &'p dyn Fn(usize) -> TokenStream,
     /// The name of the third input vector ([`Op::U`]).
     u: Ident,
+    /// The lanes type when the values are `Lanes<L>` rather than f64 (see [`emit_lanes`]).
+    lanes: Option<TokenStream>,
 }
 
 impl Emitter<'_> {
@@ -170,6 +172,9 @@ impl Emitter<'_> {
                 self.method(a, quote!(powf(#y)))
             }
             Op::Sign(a) => {
+                if self.lanes.is_some() {
+                    return self.method(a, quote!(sign()));
+                }
                 let (x, _) = self.expr(a);
                 (quote!(::robot_sim::sign(#x)), ATOM)
             }
@@ -177,9 +182,19 @@ impl Emitter<'_> {
     }
 
     fn method(&self, recv: Id, call: TokenStream) -> (TokenStream, u8) {
-        let (t, p) = self.expr(recv);
-        let t = if p < ATOM { quote!((#t)) } else { t };
+        let t = self.receiver(recv);
         (quote!(#t.#call), ATOM)
+    }
+
+    /// A node as the receiver of a method call: over lanes, lifted by `Lanes::from` (the
+    /// identity on lanes), since a value computed from parameters alone is an f64.
+    fn receiver(&self, recv: Id) -> TokenStream {
+        let (t, p) = self.expr(recv);
+        match &self.lanes {
+            Some(ty) => quote!(#ty::from(#t)),
+            None if p < ATOM => quote!((#t)),
+            None => t,
+        }
     }
 }
 
@@ -196,6 +211,28 @@ const MAX_LETS: usize = 1500;
 /// Emits a program; `param(i)` is the expression reading parameter `i`, `u_name` the name of
 /// the third input vector (`qdd`, `tau`) if the program reads one.
 pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> Body {
+    emit_with(p, param, u_name, None)
+}
+
+/// [`emit`] over lanes: `q`, `qd` and the third input are arrays of `lanes` (a path to
+/// `Lanes<L>`), parameters and literals stay f64, and every operation is the f64 one lane by
+/// lane, so lane `k` computes bit for bit what [`emit`]'s code computes for state `k`.
+/// Outputs may be f64 (a constant, a parameter) or lanes: wrap them in `lanes::from`.
+pub fn emit_lanes(
+    p: &Program,
+    param: &dyn Fn(usize) -> TokenStream,
+    u_name: &str,
+    lanes: TokenStream,
+) -> Body {
+    emit_with(p, param, u_name, Some(lanes))
+}
+
+fn emit_with(
+    p: &Program,
+    param: &dyn Fn(usize) -> TokenStream,
+    u_name: &str,
+    lanes: Option<TokenStream>,
+) -> Body {
     let uses = p.use_counts();
     let n = p.nodes().len();
     let mut sin_of = HashMap::new();
@@ -281,6 +318,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
         names: vec![None; n],
         param,
         u: Ident::new(u_name, Span::call_site()),
+        lanes: lanes.clone(),
     };
     let mut stmts = TokenStream::new();
     let mut done = vec![false; n];
@@ -299,7 +337,10 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
     };
     if array {
         let len = Literal::usize_unsuffixed(bound.len());
-        stmts.extend(quote!(let mut #tmp = [0.0_f64; #len];));
+        match &lanes {
+            Some(ty) => stmts.extend(quote!(let mut #tmp = [#ty::ZERO; #len];)),
+            None => stmts.extend(quote!(let mut #tmp = [0.0_f64; #len];)),
+        }
     }
     for &i in &bound {
         if done[i] {
@@ -312,8 +353,7 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
             _ => None,
         };
         if let Some((s, c, a)) = pair {
-            let (t, pr) = em.expr(a);
-            let t = if pr < ATOM { quote!((#t)) } else { t };
+            let t = em.receiver(a);
             let (rs, rc) = (read(s), read(c));
             if array {
                 stmts.extend(quote!({ let (s, c) = #t.sin_cos(); #rs = s; #rc = c; }));
@@ -329,6 +369,10 @@ pub fn emit(p: &Program, param: &dyn Fn(usize) -> TokenStream, u_name: &str) -> 
         let (t, _) = em.expr(Id::from_index(i));
         let r = read(i);
         if array {
+            let t = match &lanes {
+                Some(ty) => quote!(#ty::from(#t)),
+                None => t,
+            };
             stmts.extend(quote!(#r = #t;));
         } else {
             stmts.extend(quote!(let #r = #t;));
