@@ -19,6 +19,7 @@ pub mod stops;
 #[cfg(feature = "sweeps")]
 pub mod sweep;
 pub mod trajectory;
+pub mod trig;
 
 #[cfg(feature = "plots")]
 pub mod animate;
