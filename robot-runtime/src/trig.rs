@@ -214,9 +214,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 pub fn sin_cos_array<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
     let mut sin = [0.0; L];
     let mut cos = [0.0; L];
+    // An even count of lanes in the loop, the odd last one alone: LLVM vectorizes a loop with
+    // a small constant trip count only if its vector width (2) divides it.
+    let even = L - L % 2;
+    for i in 0..even {
+        (sin[i], cos[i]) = kernel(x[i]);
+    }
+    if even < L {
+        (sin[L - 1], cos[L - 1]) = kernel(x[L - 1]);
+    }
     let mut slow = false;
     for i in 0..L {
-        (sin[i], cos[i]) = kernel(x[i]);
         slow |= needs_fallback(x[i]);
     }
     if slow {

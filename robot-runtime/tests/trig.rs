@@ -1,6 +1,6 @@
 //! `trig::sin_cos` against libm (std's `f64::sin`, `f64::cos`) on ten million arguments:
 //! at most 1 ulp apart for sine and cosine separately, libm's signed zeros and NaNs kept, and
-//! `sin_cos_array::<2>`, `<4>`, `<8>` equal to the scalar bit for bit. Each set of arguments
+//! `sin_cos_array::<2>`, `<4>`, `<8>` (and `<3>`, `<7>`) equal to the scalar bit for bit. Each set of arguments
 //! is a test of its own (they run in parallel) and prints its maximum and its count of 1-ulp
 //! differences:
 //!
@@ -132,7 +132,8 @@ impl Report {
         (s, c)
     }
 
-    /// Eight arguments: each against libm, and the arrays of 8, 4 and 2 against the scalar.
+    /// Eight arguments: each against libm, and the arrays of 8, 4, 2, 7 and 3 against the
+    /// scalar.
     fn chunk(&mut self, x: [f64; 8]) {
         let scalar = x.map(|x| self.scalar(x));
         let same = |lane: usize, (s, c): (f64, f64), l: usize| {
@@ -158,6 +159,15 @@ impl Report {
             for i in 0..2 {
                 same(2 * q + i, (s2[i], c2[i]), 2);
             }
+        }
+        // Odd lengths: pairs and a last lane alone (the Panda has 7 joints).
+        let (s7, c7) = sin_cos_array::<7>(x[..7].try_into().unwrap());
+        for i in 0..7 {
+            same(i, (s7[i], c7[i]), 7);
+        }
+        let (s3, c3) = sin_cos_array::<3>(x[5..].try_into().unwrap());
+        for i in 0..3 {
+            same(5 + i, (s3[i], c3[i]), 3);
         }
     }
 
