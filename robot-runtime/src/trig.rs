@@ -24,12 +24,13 @@
 //!    `|a| > |k P2|` (`|k P2| < 2^-13.9`) and Fast2Sum's `(a - s1) - k P2` is its exact
 //!    error; the same holds for `r = s1 - k P3` with `2^-45` and `2^-98`. The two errors
 //!    and `k P4` make `r_lo`. The closest a double below the bound comes to a multiple of
-//!    `pi/2` is `|r| = 2^-60.5` (`x = 45.553...`, `k = 29`; every `k < 2^20` was checked
-//!    exactly), while `r + r_lo` is accurate to about `2^-136` absolute: the cancellation near
+//!    `pi/2` is `|r| = 2^-60.5` (`x = 45.553...`, `k = 29`; every `k < 2^20` checked
+//!    exactly by `tools/trig_fit.py`), while `r + r_lo` is accurate to about `2^-136` absolute: the cancellation near
 //!    the multiples of `pi/2` costs nothing.
 //! 3. **Kernels** on `|r| <= pi/4 (+ 2^-32)`, `z = r^2`: `sin r = r - r z S(z)` and
 //!    `cos r = 1 - z/2 + z^2 C(z)`, `S` and `C` of degree 5: weighted minimax fits computed
-//!    for this module, with the coefficients as the doubles below (relative error `2^-57.9`
+//!    for this module (`tools/trig_fit.py` derives every constant here again, with mpmath),
+//!    with the coefficients as the doubles below (relative error `2^-57.9`
 //!    for sin, `2^-63.9` for cos), evaluated in Estrin's scheme (pairs, then `z^2` and `z^4`)
 //!    for a short dependency chain. `r_lo` enters to first order, `- r_lo cos r` and
 //!    `- r r_lo`. For cos near `|r| = pi/4`, `1 - z/2` would lose bits (the rounding of `z`
