@@ -16,35 +16,33 @@
 //!    holds the integer `k` in its low mantissa bits (two's complement for negative `k`),
 //!    `t - 1.5 * 2^52` is `k` as an `f64`, and `t`'s two low bits are `k mod 4`. `|k| < 2^20`.
 //! 2. **Reduction** (Cody and Waite): `r + r_lo = x - k pi/2` with `pi/2 = P1 + P2 + P3 + P4`,
-//!    where `P1`, `P2`, `P3` are `pi/2` and its rests truncated to multiples of `2^-32`,
-//!    `2^-65`, `2^-98` (31, 32 and 28 significant bits, so each `k Pi` is exact for
-//!    `|k| < 2^20`) and `P4` is the rest rounded (`pi/2` to about `2^-160`). `a = x - k P1`
-//!    is exact (its terms are multiples of `min(ulp x, 2^-32)` and `|a| < 1`); so is
-//!    `s1 = a - k P2` when `|s1| < 2^-12` (multiples of `2^-65`), and otherwise
-//!    `|a| > |k P2|` (`|k P2| < 2^-13.9`) and Fast2Sum's `(a - s1) - k P2` is its exact
-//!    error; the same holds for `r = s1 - k P3` with `2^-45` and `2^-98`. The two errors
-//!    and `k P4` make `r_lo`. The closest a double below the bound comes to a multiple of
-//!    `pi/2` is `|r| = 2^-60.5` (`x = 45.553...`, `k = 29`; every `k < 2^20` checked
-//!    exactly by `tools/trig_fit.py`), while `r + r_lo` is accurate to about `2^-136` absolute: the cancellation near
-//!    the multiples of `pi/2` costs nothing.
+//!    where `P1`, `P2`, `P3` are `pi/2` and its rests truncated to multiples of `2^-32`, `2^-65`,
+//!    `2^-98` (31, 32 and 28 significant bits, so each `k Pi` is exact for `|k| < 2^20`) and `P4`
+//!    is the rest rounded (`pi/2` to about `2^-160`). `a = x - k P1` is exact (its terms are
+//!    multiples of `min(ulp x, 2^-32)` and `|a| < 1`); so is `s1 = a - k P2` when `|s1| < 2^-12`
+//!    (multiples of `2^-65`), and otherwise `|a| > |k P2|` (`|k P2| < 2^-13.9`) and Fast2Sum's
+//!    `(a - s1) - k P2` is its exact error; the same holds for `r = s1 - k P3` with `2^-45` and
+//!    `2^-98`. The two errors and `k P4` make `r_lo`. The closest a double below the bound comes to
+//!    a multiple of `pi/2` is `|r| = 2^-60.5` (`x = 45.553...`, `k = 29`; every `k < 2^20` checked
+//!    exactly by `tools/trig_fit.py`), while `r + r_lo` is accurate to about `2^-136` absolute: the
+//!    cancellation near the multiples of `pi/2` costs nothing.
 //! 3. **Kernels** on `|r| <= pi/4 (+ 2^-32)`, `z = r^2`: `sin r = r - r z S(z)` and
-//!    `cos r = 1 - z/2 + z^2 C(z)`, `S` and `C` of degree 5: weighted minimax fits computed
-//!    for this module (`tools/trig_fit.py` derives every constant here again, with mpmath),
-//!    with the coefficients as the doubles below (relative error `2^-57.9`
-//!    for sin, `2^-63.9` for cos), evaluated in Estrin's scheme (pairs, then `z^2` and `z^4`)
-//!    for a short dependency chain. `r_lo` enters to first order, `- r_lo cos r` and
-//!    `- r r_lo`. For cos near `|r| = pi/4`, `1 - z/2` would lose bits (the rounding of `z`
-//!    alone is a quarter of the result's ulp, and `1 - z/2` is rounded again before the rest
-//!    is added): `r^2/2 = h + h_lo` with `h = rh^2/2`
+//!    `cos r = 1 - z/2 + z^2 C(z)`, `S` and `C` of degree 5: weighted minimax fits computed for
+//!    this module (`tools/trig_fit.py` derives every constant here again, with mpmath), with the
+//!    coefficients as the doubles below (relative error `2^-57.9` for sin, `2^-63.9` for cos),
+//!    evaluated in Estrin's scheme (pairs, then `z^2` and `z^4`) for a short dependency chain.
+//!    `r_lo` enters to first order, `- r_lo cos r` and `- r r_lo`. For cos near `|r| = pi/4`,
+//!    `1 - z/2` would lose bits (the rounding of `z` alone is a quarter of the result's ulp, and
+//!    `1 - z/2` is rounded again before the rest is added): `r^2/2 = h + h_lo` with `h = rh^2/2`
 //!    exact (`rh`: `r`'s upper 26 bits, Veltkamp's split) and `h_lo` below `2^-26 h`, and
-//!    `1 - h = w + w_lo` exactly (`w = 1 - h`, `w_lo = (1 - w) - h`), so cos's only rounding
-//!    of size is its last addition.
-//! 4. **Quadrant selection** without branches: `sin x` is `sin r`, `cos r`, `-sin r`,
-//!    `-cos r` for `k mod 4 = 0, 1, 2, 3` and `cos x` is `cos r`, `-sin r`, `-cos r`,
-//!    `sin r`: an exchange of the bit patterns masked by `k`'s bit 0 and a sign bit each, `k`'s
-//!    bit 1 for sin, bit 1 xor bit 0 for cos. The signs of zero come out of the arithmetic
-//!    (`r_lo` is carried negated, so that `sin(-0.0) = -0.0 - (-0.0 * S + 0.0) = -0.0`), not
-//!    of a select, which would keep LLVM from vectorizing two lanes.
+//!    `1 - h = w + w_lo` exactly (`w = 1 - h`, `w_lo = (1 - w) - h`), so cos's only rounding of
+//!    size is its last addition.
+//! 4. **Quadrant selection** without branches: `sin x` is `sin r`, `cos r`, `-sin r`, `-cos r` for
+//!    `k mod 4 = 0, 1, 2, 3` and `cos x` is `cos r`, `-sin r`, `-cos r`, `sin r`: an exchange of
+//!    the bit patterns masked by `k`'s bit 0 and a sign bit each, `k`'s bit 1 for sin, bit 1 xor
+//!    bit 0 for cos. The signs of zero come out of the arithmetic (`r_lo` is carried negated, so
+//!    that `sin(-0.0) = -0.0 - (-0.0 * S + 0.0) = -0.0`), not of a select, which would keep LLVM
+//!    from vectorizing two lanes.
 //!
 //! At or beyond the bound, and for infinities and NaN, the result is std's `f64::sin` and
 //! `f64::cos` (libm): there `k P1` would no longer be exact. [`sin_cos_array`] computes every
@@ -60,12 +58,12 @@
 //! the fast path's error is the last rounding (0.5 ulp) plus, for the sin kernel, the
 //! roundings of its `r^3` term, up to a ninth of the result: about 0.3 ulp more at most
 //! (0.74 ulp the largest measured on 40,000 arguments against a 200-bit reference), and for
-//! the cos kernel a few hundredths (0.56 ulp); glibc's own error is below 1 ulp, so the two results, both doubles, are less
-//! than 2 ulp and so at most 1 ulp apart. `tests/trig.rs` checks ten million arguments (the
-//! doubles nearest `k pi/2` and `k pi/4` for `k` up to `10^6` and their neighbours among
-//! them): the largest difference is 1 ulp, for about 1.8% of arguments spread over a few
-//! turns (mostly from the sin kernel near `|r| = pi/4`) and none on the subnormals and
-//! `|x| <= 1e-3` (the fallback is libm itself).
+//! the cos kernel a few hundredths (0.56 ulp); glibc's own error is below 1 ulp, so the two
+//! results, both doubles, are less than 2 ulp and so at most 1 ulp apart. `tests/trig.rs`
+//! checks ten million arguments (the doubles nearest `k pi/2` and `k pi/4` for `k` up to
+//! `10^6` and their neighbours among them): the largest difference is 1 ulp, for about 1.8%
+//! of arguments spread over a few turns (mostly from the sin kernel near `|r| = pi/4`), none
+//! on the subnormals and for `|x| <= 1e-3`; on the fallback the results are libm's own.
 //!
 //! # Why
 //!

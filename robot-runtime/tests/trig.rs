@@ -1,8 +1,8 @@
 //! `trig::sin_cos` against libm (std's `f64::sin`, `f64::cos`) on ten million arguments:
 //! at most 1 ulp apart for sine and cosine separately, libm's signed zeros and NaNs kept, and
-//! `sin_cos_array::<2>`, `<4>`, `<8>` (and `<3>`, `<7>`) equal to the scalar bit for bit. Each set of arguments
-//! is a test of its own (they run in parallel) and prints its maximum and its count of 1-ulp
-//! differences:
+//! `sin_cos_array::<2>`, `<4>`, `<8>` (and `<3>`, `<7>`) equal to the scalar bit for bit.
+//! Each set of arguments is a test of its own (they run in parallel) and prints its maximum
+//! and its count of 1-ulp differences:
 //!
 //! ```text
 //! cargo test -p robot-runtime --test trig -- --nocapture            # dev profile: ~10 s
@@ -335,7 +335,8 @@ fn small_and_special() {
         2.0 * PI,
         1.0,
         -1.0,
-        f64::from_bits(0x4046_c6cb_c45d_c8de), // |x - 29 pi/2| = 2^-60.5, the closest below the bound
+        // |x - 29 pi/2| = 2^-60.5: the closest to a multiple of pi/2 below the bound.
+        f64::from_bits(0x4046_c6cb_c45d_c8de),
     ];
     run("[-1e-3, 1e-3] and specials", small.chain(special));
 }

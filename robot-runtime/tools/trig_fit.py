@@ -44,7 +44,8 @@ def closest_multiple(kmax=2**20 - 1):
         if best is None or d < best[0]:
             best = (d, k)
     d, k = best
-    print("closest to a multiple of pi/2: k = %d, |r| = 2^%.2f" % (k, float(log(mpf(d) / mpf(2) ** scale, 2))))
+    r = float(log(mpf(d) / mpf(2) ** scale, 2))
+    print("closest to a multiple of pi/2: k = %d, |r| = 2^%.2f" % (k, r))
 
 
 R = pi / 4 + mpf(2) ** -30
