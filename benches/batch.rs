@@ -17,8 +17,6 @@ struct Planar2R;
 struct Puma;
 #[robot_sim::model("examples/models/panda.toml")]
 struct Panda;
-#[robot_sim::model("examples/models/chain20.toml")]
-struct Chain20;
 
 fn states<const N: usize, const L: usize>(seed: &mut u64) -> [SVector<f64, N>; L] {
     let mut next = || {
@@ -76,7 +74,6 @@ fn batch(c: &mut Criterion) {
     bench(c, "planar_2r", &Planar2R::default());
     bench(c, "puma560", &Puma::default());
     bench(c, "panda", &Panda::default());
-    bench(c, "chain20", &Chain20::default());
 }
 
 criterion_group! {

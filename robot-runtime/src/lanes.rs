@@ -60,13 +60,11 @@ impl<const L: usize> Lanes<L> {
         self.map(f64::sqrt)
     }
 
-    /// Sine and cosine of each lane, as f64's `sin_cos`.
+    /// Sine and cosine of each lane, as [`crate::trig::sin_cos`] computes them (one
+    /// vectorized evaluation of all lanes).
     #[inline(always)]
     pub fn sin_cos(self) -> (Self, Self) {
-        let (mut s, mut c) = (self.0, self.0);
-        for k in 0..L {
-            (s[k], c[k]) = self.0[k].sin_cos();
-        }
+        let (s, c) = crate::trig::sin_cos_array(self.0);
         (Self(s), Self(c))
     }
 

@@ -21,7 +21,6 @@ pub mod stops;
 #[cfg(feature = "sweeps")]
 pub mod sweep;
 pub mod trajectory;
-pub mod trig;
 
 #[cfg(feature = "plots")]
 pub mod animate;
@@ -41,4 +40,7 @@ pub use integrate::{IntegratorKind, SimConfig, SimError, simulate};
 pub use kinematics::Kinematics;
 pub use lanes::Lanes;
 pub use nalgebra;
+/// Sine and cosine, one angle or an array in one vectorized pass (the robot-trig crate):
+/// what the generated code, the JIT and the tapes compute them with.
+pub use robot_trig as trig;
 pub use trajectory::{Sample, Trajectory};

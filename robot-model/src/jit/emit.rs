@@ -21,6 +21,7 @@ pub(super) struct Imports {
     tan: FuncId,
     powf: FuncId,
     sin_cos: FuncId,
+    sin_cos_n: FuncId,
 }
 
 /// The imported functions as referenced from one function.
@@ -30,6 +31,7 @@ pub(super) struct Refs {
     tan: FuncRef,
     powf: FuncRef,
     sin_cos: FuncRef,
+    sin_cos_n: FuncRef,
 }
 
 impl Imports {
@@ -43,6 +45,9 @@ impl Imports {
         binary.params.push(f64p);
         let mut sin_cos = module.make_signature();
         sin_cos.params.extend([f64p, ptr]);
+        // (angles, out, count): out[j] = sin, out[count + j] = cos of angle j.
+        let mut sin_cos_n = module.make_signature();
+        sin_cos_n.params.extend([ptr, ptr, ptr]);
         let mut import = |name: &str, sig| {
             module
                 .declare_function(name, Linkage::Import, sig)
@@ -54,6 +59,7 @@ impl Imports {
             tan: import("robot_sim_tan", &unary)?,
             powf: import("robot_sim_powf", &binary)?,
             sin_cos: import("robot_sim_sin_cos", &sin_cos)?,
+            sin_cos_n: import("robot_sim_sin_cos_n", &sin_cos_n)?,
         })
     }
 
@@ -68,6 +74,7 @@ impl Imports {
             tan: module.declare_func_in_func(self.tan, func),
             powf: module.declare_func_in_func(self.powf, func),
             sin_cos: module.declare_func_in_func(self.sin_cos, func),
+            sin_cos_n: module.declare_func_in_func(self.sin_cos_n, func),
         }
     }
 }
@@ -87,6 +94,10 @@ pub(super) struct Plan {
     slot: HashMap<usize, usize>,
     /// For a fused `sin`/`cos` pair: the partner of each node.
     partner: HashMap<usize, usize>,
+    /// The sines and cosines computed together by one `sin_cos_n` call (their arguments
+    /// need no other trigonometry): each argument with its sine and cosine nodes. Empty
+    /// when fewer than two arguments qualify.
+    group: Vec<(usize, Option<usize>, Option<usize>)>,
     pub(super) spill_len: usize,
 }
 
@@ -127,14 +138,39 @@ impl Plan {
                 }
             }
         }
-        let order: Vec<usize> = (prefix..nodes.len())
-            .filter(|&i| early[i])
-            .chain((prefix..nodes.len()).filter(|&i| !early[i]))
+        let group = trig_group(p, prefix, &sin_of, &cos_of);
+        let in_group: std::collections::HashSet<usize> = group
+            .iter()
+            .flat_map(|&(_, s, c)| [s, c].into_iter().flatten())
             .collect();
+        // What the group's arguments need (no trigonometry, by the group's choice).
+        let mut need = vec![false; nodes.len()];
+        for &(a, _, _) in &group {
+            need[a] = true;
+        }
+        for i in (prefix..nodes.len()).rev() {
+            if need[i] {
+                for a in nodes[i].op.args() {
+                    need[a.index()] = true;
+                }
+            }
+        }
+        // The group's arguments, the group, the other trigonometry, the rest.
+        let mut order: Vec<usize> = (prefix..nodes.len()).filter(|&i| need[i]).collect();
+        let group_at = order.len()..order.len() + in_group.len();
+        order.extend((prefix..nodes.len()).filter(|i| in_group.contains(i)));
+        order.extend(
+            (prefix..nodes.len()).filter(|&i| early[i] && !need[i] && !in_group.contains(&i)),
+        );
+        order.extend((prefix..nodes.len()).filter(|&i| !early[i]));
         let mut pieces = Vec::new();
         let mut start = 0;
         while start < order.len() {
-            let end = (start + max_nodes).min(order.len());
+            let mut end = (start + max_nodes).min(order.len());
+            if group_at.contains(&end) && end > group_at.start {
+                // The group is one call: one piece holds it whole.
+                end = group_at.end;
+            }
             pieces.push(start..end);
             start = end;
         }
@@ -182,9 +218,42 @@ impl Plan {
             home,
             slot,
             partner,
+            group,
             spill_len,
         }
     }
+}
+
+/// The state stage's sines and cosines whose arguments need no other trigonometry (the
+/// joint angles and their sums, as a rule), with each argument's sine and cosine node:
+/// one vectorized `sin_cos_n` call computes them all. Empty for fewer than two arguments.
+fn trig_group(
+    p: &Program,
+    prefix: usize,
+    sin_of: &HashMap<usize, usize>,
+    cos_of: &HashMap<usize, usize>,
+) -> Vec<(usize, Option<usize>, Option<usize>)> {
+    let nodes = p.nodes();
+    let mut has_trig = vec![false; nodes.len()];
+    for (i, node) in nodes.iter().enumerate() {
+        has_trig[i] = matches!(node.op, Op::Sin(_) | Op::Cos(_) | Op::Tan(_))
+            || node.op.args().any(|a| has_trig[a.index()]);
+    }
+    let mut group = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for node in &nodes[prefix..] {
+        let (Op::Sin(a) | Op::Cos(a)) = node.op else {
+            continue;
+        };
+        let a = a.index();
+        if !has_trig[a] && seen.insert(a) {
+            group.push((a, sin_of.get(&a).copied(), cos_of.get(&a).copied()));
+        }
+    }
+    if group.len() < 2 {
+        group.clear();
+    }
+    group
 }
 
 /// Emits piece `k` of program `p`.
@@ -207,6 +276,14 @@ pub(super) fn emit(b: &mut FunctionBuilder, p: &Program, plan: &Plan, k: usize, 
     for &i in &plan.order[plan.pieces[k].clone()] {
         if plan.home[i] != Some(k) || e.vals.contains_key(&i) {
             continue; // a leaf (loaded where used), or the second of a fused pair
+        }
+        if plan
+            .group
+            .iter()
+            .any(|&(_, s, c)| s == Some(i) || c == Some(i))
+        {
+            group_call(b, &mut e, refs);
+            continue;
         }
         let v = match nodes[i].op {
             Op::Add(x, y) => {
@@ -278,6 +355,31 @@ pub(super) fn emit(b: &mut FunctionBuilder, p: &Program, plan: &Plan, k: usize, 
         }
     }
     b.ins().return_(&[]);
+}
+
+/// The plan's group of sines and cosines: the arguments stored side by side, one
+/// `sin_cos_n` call, each result loaded and defined.
+fn group_call(b: &mut FunctionBuilder, e: &mut Emitter, refs: &Refs) {
+    let group = &e.plan.group;
+    let n = group.len();
+    let bytes = u32::try_from(24 * n).expect("fewer than 2^27 angles");
+    let slot = b.create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, bytes, 3));
+    for (j, &(a, _, _)) in group.iter().enumerate() {
+        let x = e.get(b, a);
+        b.ins().stack_store(types::I64, x, slot, offset(j));
+    }
+    let args = b.ins().stack_addr(types::I64, slot, 0);
+    let out = b.ins().stack_addr(types::I64, slot, offset(n));
+    let count = b.ins().iconst(types::I64, n as i64);
+    b.ins().call(refs.sin_cos_n, &[args, out, count]);
+    for (j, &(_, s, c)) in group.iter().enumerate() {
+        for (node, at) in [(s, n + j), (c, 2 * n + j)] {
+            if let Some(node) = node {
+                let v = b.ins().stack_load(types::I64, types::F64, slot, offset(at));
+                e.define(b, node, v);
+            }
+        }
+    }
 }
 
 /// Byte offset of f64 number `i`.

@@ -195,10 +195,10 @@ impl JitProgram {
 // The functions the compiled code calls: the very ones the tape interpreter calls, so that
 // both give the same bits.
 extern "C" fn call_sin(x: f64) -> f64 {
-    x.sin()
+    robot_runtime::trig::sin_cos(x).0
 }
 extern "C" fn call_cos(x: f64) -> f64 {
-    x.cos()
+    robot_runtime::trig::sin_cos(x).1
 }
 extern "C" fn call_tan(x: f64) -> f64 {
     x.tan()
@@ -211,11 +211,46 @@ extern "C" fn call_powf(x: f64, y: f64) -> f64 {
 /// # Safety
 /// `out` points at two writable f64.
 unsafe extern "C" fn call_sin_cos(x: f64, out: *mut f64) {
-    let (s, c) = x.sin_cos();
+    let (s, c) = robot_runtime::trig::sin_cos(x);
     // SAFETY: the compiled code passes a 16-byte stack slot of its own.
     unsafe {
         *out = s;
         *out.add(1) = c;
+    }
+}
+
+/// The sines and cosines of `n` angles at `x` into `out[0..n]` and `out[n..2n]`, four at a
+/// time by `sin_cos_array` (each lane equal to `sin_cos` bit for bit, so the grouping
+/// changes no result).
+///
+/// # Safety
+/// `x` points at `n` readable f64 and `out` at `2n` writable ones, not overlapping.
+unsafe extern "C" fn call_sin_cos_n(x: *const f64, out: *mut f64, n: usize) {
+    // SAFETY: the compiled code passes a stack slot of its own of 3n values, the angles
+    // first.
+    let (x, out) = unsafe {
+        (
+            std::slice::from_raw_parts(x, n),
+            std::slice::from_raw_parts_mut(out, 2 * n),
+        )
+    };
+    let (sin, cos) = out.split_at_mut(n);
+    let mut j = 0;
+    while j + 4 <= n {
+        let a = [x[j], x[j + 1], x[j + 2], x[j + 3]];
+        let (s, c) = robot_runtime::trig::sin_cos_array(a);
+        sin[j..j + 4].copy_from_slice(&s);
+        cos[j..j + 4].copy_from_slice(&c);
+        j += 4;
+    }
+    if j + 2 <= n {
+        let (s, c) = robot_runtime::trig::sin_cos_array([x[j], x[j + 1]]);
+        sin[j..j + 2].copy_from_slice(&s);
+        cos[j..j + 2].copy_from_slice(&c);
+        j += 2;
+    }
+    if j < n {
+        (sin[j], cos[j]) = robot_runtime::trig::sin_cos(x[j]);
     }
 }
 
@@ -286,7 +321,8 @@ fn compile_module(programs: &[&Program], opts: JitOptions) -> Result<Vec<JitProg
         .symbol("robot_sim_cos", call_cos as *const u8)
         .symbol("robot_sim_tan", call_tan as *const u8)
         .symbol("robot_sim_powf", call_powf as *const u8)
-        .symbol("robot_sim_sin_cos", call_sin_cos as *const u8);
+        .symbol("robot_sim_sin_cos", call_sin_cos as *const u8)
+        .symbol("robot_sim_sin_cos_n", call_sin_cos_n as *const u8);
     let mut module = JITModule::new(jb);
     let imports = Imports::declare(&mut module)?;
     let ptr = module.target_config().pointer_type();

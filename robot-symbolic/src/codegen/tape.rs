@@ -287,12 +287,13 @@ fn run(instrs: &[Instr], s: &mut [f64]) {
             Instr::Powf(d, a, b) => s[d as usize] = s[a as usize].powf(s[b as usize]),
             Instr::Neg(d, a) => s[d as usize] = -s[a as usize],
             Instr::Sqrt(d, a) => s[d as usize] = s[a as usize].sqrt(),
-            Instr::Sin(d, a) => s[d as usize] = s[a as usize].sin(),
-            Instr::Cos(d, a) => s[d as usize] = s[a as usize].cos(),
+            // robot_trig's, as the generated code and the JIT compute them.
+            Instr::Sin(d, a) => s[d as usize] = robot_trig::sin_cos(s[a as usize]).0,
+            Instr::Cos(d, a) => s[d as usize] = robot_trig::sin_cos(s[a as usize]).1,
             Instr::Tan(d, a) => s[d as usize] = s[a as usize].tan(),
             Instr::Sign(d, a) => s[d as usize] = super::sign(s[a as usize]),
             Instr::SinCos(ds, dc, a) => {
-                let (sn, cs) = s[a as usize].sin_cos();
+                let (sn, cs) = robot_trig::sin_cos(s[a as usize]);
                 s[ds as usize] = sn;
                 s[dc as usize] = cs;
             }

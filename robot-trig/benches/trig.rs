@@ -3,7 +3,7 @@
 //! evaluation of the whole set (divide by the count for ns per angle).
 //!
 //! ```text
-//! cargo bench -p robot-runtime --bench trig
+//! cargo bench -p robot-trig
 //! ```
 //!
 //! A time is the thread's CPU time (as in benches/bookkeeping.rs): the machine may be loaded,
@@ -27,7 +27,7 @@ use std::hint::black_box;
 
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use robot_runtime::trig::{sin_cos, sin_cos_array};
+use robot_trig::{sin_cos, sin_cos_array};
 
 /// The calling thread's CPU time, for criterion.
 struct CpuTime;

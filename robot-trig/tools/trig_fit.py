@@ -1,6 +1,6 @@
-"""The constants of robot-runtime/src/trig.rs, derived again (Python 3 with mpmath):
+"""The constants of robot-trig/src/lib.rs, derived again (Python 3 with mpmath):
 
-    python3 robot-runtime/tools/trig_fit.py          # a few minutes
+    python3 robot-trig/tools/trig_fit.py          # a few minutes
 
 1. pi/2 = P1 + P2 + P3 + P4: P1, P2, P3 pi/2 and its rests truncated to multiples of 2^-32,
    2^-65, 2^-98; P4 the rest rounded to a double.

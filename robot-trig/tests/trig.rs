@@ -5,8 +5,8 @@
 //! and its count of 1-ulp differences:
 //!
 //! ```text
-//! cargo test -p robot-runtime --test trig -- --nocapture            # dev profile: ~10 s
-//! cargo test -p robot-runtime --test trig --release -- --nocapture  # vectorized: ~1.5 s
+//! cargo test -p robot-trig --test trig -- --nocapture            # dev profile: ~10 s
+//! cargo test -p robot-trig --test trig --release -- --nocapture  # vectorized: ~1.5 s
 //! ```
 //!
 //! The dev profile (opt-level 0 for this crate) runs every lane as scalar code; the release
@@ -16,7 +16,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-use robot_runtime::trig::{FAST_BOUND, sin_cos, sin_cos_array};
+use robot_trig::{FAST_BOUND, sin_cos, sin_cos_array};
 
 /// SplitMix64: seeded, reproducible.
 struct Rng(u64);
