@@ -50,7 +50,7 @@ while [[ $# -gt 0 ]]; do
     --check-timeout) CHECK_TIMEOUT="$2"; shift ;;
     --strict) STRICT="--strict" ;;
     --rebuild) REBUILD=1 ;;
-    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
