@@ -40,7 +40,7 @@ impl Equations {
 }
 
 /// An arm a command runs on.
-pub trait Arm<const N: usize>: Dynamics<N> + Clone {
+pub trait Arm<const N: usize>: Dynamics<N> + Clone + Sync {
     /// Changes a parameter's value (no re-derivation).
     fn set_value(&mut self, name: &str, value: f64) -> Result<(), String>;
 }

@@ -34,6 +34,8 @@ pub const OUTPUTS: &[&str] = &[
     "arm.gif",
     "arm.html",
     "summary.json",
+    // simulate --sweep
+    "sweep.csv",
     // track
     "tracking.png",
     "error.png",

@@ -14,13 +14,15 @@
 //!
 //! The steps, one module each: the flags (`args`), merged over the scenario and checked
 //! (`plan`), the run on the arm [`super::dispatch`] picks (`run`), what it says about the
-//! run (`analysis`: rest, energy balance), the files (`write`) and the screen (`print`).
+//! run (`analysis`: rest, energy balance), the files (`write`) and the screen (`print`);
+//! a grid of runs instead of one (`sweep`).
 
 mod analysis;
 mod args;
 mod plan;
 mod print;
 mod run;
+mod sweep;
 mod write;
 
 pub use args::SimulateArgs;
@@ -60,6 +62,10 @@ impl Job for Plan {
         prep: Prepared<N>,
         equations: Equations,
     ) -> Result<(), CliError> {
-        run::execute(arm, prep, self, equations)
+        if self.sweep.is_empty() {
+            run::execute(arm, prep, self, equations)
+        } else {
+            sweep::execute(arm, prep, self)
+        }
     }
 }

@@ -43,6 +43,10 @@ pub(super) struct Plan {
     pub(super) plots: bool,
     /// The GIF's view, if asked for.
     pub(super) view: Option<View>,
+    /// The axes of a `--sweep` (none: one run).
+    pub(super) sweep: Vec<super::sweep::Axis>,
+    /// Threads of a sweep (0: one per core).
+    pub(super) threads: usize,
 }
 
 /// Checks every setting and merges flags over the scenario.
@@ -165,8 +169,30 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         DEFAULT_REST_TOL,
     )?)?;
     let view = settings::view(&a.view)?;
+    let sweep = super::sweep::axes(&a.sweep, &target.model)?;
+    if sweep.is_empty() && a.threads.is_some() {
+        return Err(CliError::input("--threads: applies only to --sweep"));
+    }
+    if !sweep.is_empty() {
+        for (given, flag) in [
+            (a.output_every.is_some(), "--output-every"),
+            (a.every.is_some(), "--every"),
+            (a.view.is_some(), "--view"),
+        ] {
+            if given {
+                return Err(CliError::input(format!(
+                    "{flag}: a sweep writes only sweep.csv and summary.json (no trajectory, no plots)"
+                )));
+            }
+        }
+    }
+    let files = if sweep.is_empty() {
+        super::write::files(!a.no_plots)
+    } else {
+        vec!["sweep.csv", "summary.json"]
+    };
     // Last: the other settings' errors are the user's first concern.
-    let out = settings::out_dir(&a.out, &super::write::files(!a.no_plots))?;
+    let out = settings::out_dir(&a.out, &files)?;
     Ok(Plan {
         target,
         scenario: a.scenario.clone(),
@@ -183,6 +209,8 @@ pub(super) fn plan(a: &SimulateArgs) -> Result<Plan, CliError> {
         out,
         plots: !a.no_plots,
         view,
+        sweep,
+        threads: a.threads.unwrap_or(0),
     })
 }
 
