@@ -2,7 +2,7 @@
 //! outputs read into the fixed-size types (a padded arm's extra joints filled in).
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
-use robot_runtime::{Dynamics, DynamicsError, Kinematics, Terms};
+use robot_runtime::{BatchDynamics, Dynamics, DynamicsError, Kinematics, Terms};
 
 use crate::RuntimeModel;
 
@@ -165,6 +165,11 @@ impl<const N: usize> Dynamics<N> for RuntimeModel<N> {
             })
     }
 }
+
+/// Lane by lane through the scalar forward dynamics (machine code or tape): a run-time
+/// model's programs are not compiled over lanes (yet), so batching gains nothing here, but
+/// the batched API and `robot_runtime::sweep::rk4_final_states` take run-time models too.
+impl<const N: usize> BatchDynamics<N> for RuntimeModel<N> {}
 
 impl<const N: usize> Kinematics<N> for RuntimeModel<N> {
     fn link_poses(&self, q: &SVector<f64, N>) -> [(Matrix3<f64>, Vector3<f64>); N] {
