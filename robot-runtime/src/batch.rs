@@ -154,6 +154,14 @@ pub fn rk4_run_lanes<const N: usize, const L: usize, D: BatchDynamics<N> + ?Size
     Ok((q, qd))
 }
 
+/// Whether the CPU has AVX2 (four f64 an instruction): the generated batched code then runs
+/// its AVX2 build (same operations, same bits; std caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub fn has_avx2() -> bool {
+    std::is_x86_feature_detected!("avx2")
+}
+
 /// `L` vectors as one batch (lane `k` = `v[k]`).
 pub fn batch<const N: usize, const L: usize>(v: &[SVector<f64, N>; L]) -> Batch<N, L> {
     crate::lanes::pack(v)

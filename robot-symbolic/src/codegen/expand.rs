@@ -266,15 +266,40 @@ fn batch_impl(ident: &Ident, fd: &Program, n: usize) -> TokenStream {
         lift(&b.outputs[2 * n..]),
     );
     let arr = quote!([::robot_sim::Lanes<LANES>; #n_lit]);
+    let ret = quote!(::core::result::Result<#arr, ::robot_sim::batch::LaneError>);
+    // One body, inlined into two callers: the default target's (SSE2: two lanes an
+    // instruction) and, where the CPU has it, AVX2's (four). Neither uses FMA, so both
+    // compute the scalar code's bits.
     quote! {
         #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
-        impl ::robot_sim::BatchDynamics<#n_lit> for #ident {
-            #[inline]
-            fn forward_dynamics_lanes<const LANES: usize>(&self, q: &#arr, qd: &#arr, tau: &#arr)
-                -> ::core::result::Result<#arr, ::robot_sim::batch::LaneError>
-            {
+        impl #ident {
+            #[inline(always)]
+            fn __robot_sim_forward_dynamics_lanes<const LANES: usize>(&self, q: &#arr, qd: &#arr, tau: &#arr) -> #ret {
                 #stmts
                 ::robot_sim::batch::checked_lanes(self, (q, qd, tau), #qdd, #piv, #diag)
+            }
+            // A function of its own, so that the body's frame is never on the stack twice
+            // (an unoptimized build gives every temporary of it a slot).
+            #[inline]
+            fn __robot_sim_forward_dynamics_lanes_sse2<const LANES: usize>(&self, q: &#arr, qd: &#arr, tau: &#arr) -> #ret {
+                self.__robot_sim_forward_dynamics_lanes(q, qd, tau)
+            }
+        }
+        impl ::robot_sim::BatchDynamics<#n_lit> for #ident {
+            #[inline]
+            fn forward_dynamics_lanes<const LANES: usize>(&self, q: &#arr, qd: &#arr, tau: &#arr) -> #ret {
+                #[cfg(target_arch = "x86_64")]
+                {
+                    #[target_feature(enable = "avx2")]
+                    unsafe fn avx2<const LANES: usize>(arm: &#ident, q: &#arr, qd: &#arr, tau: &#arr) -> #ret {
+                        arm.__robot_sim_forward_dynamics_lanes(q, qd, tau)
+                    }
+                    if ::robot_sim::batch::has_avx2() {
+                        // SAFETY: the CPU has AVX2 (asked at run time).
+                        return unsafe { avx2(self, q, qd, tau) };
+                    }
+                }
+                self.__robot_sim_forward_dynamics_lanes_sse2(q, qd, tau)
             }
         }
     }
