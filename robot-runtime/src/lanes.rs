@@ -215,7 +215,7 @@ mod tests {
             assert_eq!(a.sign()[k], crate::sign(a[k]));
             assert_eq!(a.powf(b)[k], a[k].powf(b[k]));
         }
-        assert_eq!(Lanes::<4>::from(Lanes::<4>::splat(2.0)), Lanes([2.0; 4]));
+        assert_eq!(Lanes::<4>::from(2.0), Lanes([2.0; 4]));
     }
 
     #[test]

@@ -271,7 +271,13 @@ fn batch_impl(ident: &Ident, fd: &Program, n: usize) -> TokenStream {
     // instruction) and, where the CPU has it, AVX2's (four). Neither uses FMA, so both
     // compute the scalar code's bits.
     quote! {
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        // `Lanes::from` lifts an f64 and is the identity on lanes: the code does not track which.
+        #[allow(
+            clippy::approx_constant,
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::useless_conversion
+        )]
         impl #ident {
             #[inline(always)]
             fn __robot_sim_forward_dynamics_lanes<const LANES: usize>(&self, q: &#arr, qd: &#arr, tau: &#arr) -> #ret {

@@ -368,7 +368,7 @@ fn emit_with(
         let Some(i) = step else {
             // The group: every angle's sine and cosine in one sin_cos_array.
             let args = group.args.iter().map(|&(a, _, _)| em.expr(a).0);
-            let name = |k: Option<usize>| k.map_or(quote!(_), |k| read(k));
+            let name = |k: Option<usize>| k.map_or(quote!(_), &read);
             let (ss, cs): (Vec<_>, Vec<_>) = group
                 .args
                 .iter()
