@@ -12,7 +12,7 @@ Examples:
   robot-sim simulate planar_2r --sweep q1=-1.5:1.5:31 --sweep m2=0.5,1,2 --out out/sweep
 
 Outputs in --out: trajectory.csv, joints.png, energy.png, arm.gif, arm.html (the arm in 3D,
-interactive; arm.html#t=2.5 opens it at t = 2.5 s), summary.json; with --sweep, sweep.csv.
+interactive; arm.html#t=2.5 opens it at t = 2.5 s), summary.json; with --sweep, sweep.csv and summary.json only.
 Exit codes: 0 done, 2 bad input (nothing written), 1 the run failed (nothing written).";
 
 /// Arguments of `simulate`.
@@ -109,8 +109,9 @@ pub struct SimulateArgs {
     pub view: Option<String>,
     /// A grid of runs instead of one, an axis per flag: `NAME=START:STOP:COUNT` or
     /// `NAME=V1,V2,...`, NAME one of q1.., qd1.. (the initial state) or a model parameter
-    /// (e.g. `--sweep q1=-1:1:21 --sweep m2=1,2`). Writes only sweep.csv: a row per run
-    /// (the values, `ok` or the error, final state, energies, relative energy drift).
+    /// (e.g. `--sweep q1=-1:1:21 --sweep m2=1,2`). Writes only sweep.csv (a row per run:
+    /// the values, `ok` or the error, final state, energies, relative energy drift) and
+    /// summary.json.
     #[arg(long, value_name = "NAME=VALUES", allow_hyphen_values = true)]
     pub sweep: Vec<String>,
     /// Threads of a --sweep [default: one per core].

@@ -162,6 +162,10 @@ pub(super) fn execute<const N: usize, A: Arm<N> + Sync>(
     let started = Instant::now();
     interrupt::install();
     let run = |point: &Vec<f64>| -> Row {
+        // After Ctrl-C the remaining runs are skipped (and nothing is written).
+        if interrupt::requested() {
+            return failed("interrupted".to_owned(), dof);
+        }
         let mut arm = arm.clone();
         let mut config: SimConfig<N> = prep.config;
         for (axis, &v) in p.sweep.iter().zip(point) {
