@@ -168,6 +168,7 @@ fn a_run_of_lanes_is_the_scalar_run() {
     let _: Lanes<4> = qn[0];
 }
 
+#[cfg(feature = "sweeps")]
 #[test]
 fn a_sweep_over_lanes_gives_each_state_its_scalar_result_in_order() {
     let arm = Puma::default();
