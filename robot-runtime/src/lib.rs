@@ -4,7 +4,8 @@
 //! Cargo features, all on by default: `plots` (`plot`, `animate`, `html`, `control::plots`
 //! and the GIF and page of `outputs`: plotters, png, gif), `sweeps` (`sweep`: rayon),
 //! `text-torques` (`ExprTorque`: evalexpr), `summary` (`outputs::summary`, the format of
-//! summary.json: serde, serde_json). Without them the crate needs nalgebra and thiserror only.
+//! summary.json: serde, serde_json). Without them the crate needs nalgebra, thiserror and
+//! robot-trig (no dependencies) only.
 
 pub mod atomic;
 pub mod batch;
