@@ -7,7 +7,6 @@
 //! CPU computes several lanes per instruction and has `L` independent chains to overlap.
 //! Any other [`Dynamics`] gets the trait's default, a loop over the lanes.
 
-use nalgebra::SVector;
 use thiserror::Error;
 
 use crate::dynamics::Dynamics;
@@ -115,28 +114,18 @@ pub fn rk4_step_lanes<const N: usize, const L: usize, D: BatchDynamics<N> + ?Siz
     let axpy = |x: &Batch<N, L>, y: &Batch<N, L>, s: f64| -> Batch<N, L> {
         std::array::from_fn(|i| x[i] + y[i] * s)
     };
-    let a1 = fd(arm, q, qd, tau)?;
+    let a1 = arm.forward_dynamics_lanes(q, qd, tau)?;
     let half = 0.5 * h;
     let (q2, qd2) = (axpy(q, qd, half), axpy(qd, &a1, half));
-    let a2 = fd(arm, &q2, &qd2, tau)?;
+    let a2 = arm.forward_dynamics_lanes(&q2, &qd2, tau)?;
     let (q3, qd3) = (axpy(q, &qd2, half), axpy(qd, &a2, half));
-    let a3 = fd(arm, &q3, &qd3, tau)?;
+    let a3 = arm.forward_dynamics_lanes(&q3, &qd3, tau)?;
     let (q4, qd4) = (axpy(q, &qd3, h), axpy(qd, &a3, h));
-    let a4 = fd(arm, &q4, &qd4, tau)?;
+    let a4 = arm.forward_dynamics_lanes(&q4, &qd4, tau)?;
     let sixth = h / 6.0;
     let q_new = std::array::from_fn(|i| q[i] + (qd[i] + (qd2[i] + qd3[i]) * 2.0 + qd4[i]) * sixth);
     let qd_new = std::array::from_fn(|i| qd[i] + (a1[i] + (a2[i] + a3[i]) * 2.0 + a4[i]) * sixth);
     Ok((q_new, qd_new))
-}
-
-#[inline(always)]
-fn fd<const N: usize, const L: usize, D: BatchDynamics<N> + ?Sized>(
-    arm: &D,
-    q: &Batch<N, L>,
-    qd: &Batch<N, L>,
-    tau: &Batch<N, L>,
-) -> Result<Batch<N, L>, LaneError> {
-    arm.forward_dynamics_lanes(q, qd, tau)
 }
 
 /// `steps` RK4 steps of `L` states from `(q, qd)` under constant torques: the final states
@@ -160,9 +149,4 @@ pub fn rk4_run_lanes<const N: usize, const L: usize, D: BatchDynamics<N> + ?Size
 #[inline]
 pub fn has_avx2() -> bool {
     std::is_x86_feature_detected!("avx2")
-}
-
-/// `L` vectors as one batch (lane `k` = `v[k]`).
-pub fn batch<const N: usize, const L: usize>(v: &[SVector<f64, N>; L]) -> Batch<N, L> {
-    crate::lanes::pack(v)
 }

@@ -10,7 +10,7 @@ use cranelift_codegen::ir::{
 use cranelift_frontend::FunctionBuilder;
 use cranelift_jit::JITModule;
 use cranelift_module::{FuncId, Linkage, Module};
-use robot_symbolic::codegen::{Op, Program};
+use robot_symbolic::codegen::{Op, Program, TrigArg};
 
 use super::{JitError, err};
 
@@ -97,7 +97,7 @@ pub(super) struct Plan {
     /// The sines and cosines computed together by one `sin_cos_n` call (their arguments
     /// need no other trigonometry): each argument with its sine and cosine nodes. Empty
     /// when fewer than two arguments qualify.
-    group: Vec<(usize, Option<usize>, Option<usize>)>,
+    group: Vec<TrigArg>,
     pub(super) spill_len: usize,
 }
 
@@ -138,23 +138,13 @@ impl Plan {
                 }
             }
         }
-        let group = trig_group(p, prefix, &sin_of, &cos_of);
+        let group = p.trig_group(prefix);
         let in_group: std::collections::HashSet<usize> = group
             .iter()
-            .flat_map(|&(_, s, c)| [s, c].into_iter().flatten())
+            .flat_map(|t| [t.sin, t.cos].into_iter().flatten())
             .collect();
         // What the group's arguments need (no trigonometry, by the group's choice).
-        let mut need = vec![false; nodes.len()];
-        for &(a, _, _) in &group {
-            need[a] = true;
-        }
-        for i in (prefix..nodes.len()).rev() {
-            if need[i] {
-                for a in nodes[i].op.args() {
-                    need[a.index()] = true;
-                }
-            }
-        }
+        let need = p.needed_by(&group);
         // The group's arguments, the group, the other trigonometry, the rest.
         let mut order: Vec<usize> = (prefix..nodes.len()).filter(|&i| need[i]).collect();
         let group_at = order.len()..order.len() + in_group.len();
@@ -224,38 +214,6 @@ impl Plan {
     }
 }
 
-/// The state stage's sines and cosines whose arguments need no other trigonometry (the
-/// joint angles and their sums, as a rule), with each argument's sine and cosine node:
-/// one vectorized `sin_cos_n` call computes them all. Empty for fewer than two arguments.
-fn trig_group(
-    p: &Program,
-    prefix: usize,
-    sin_of: &HashMap<usize, usize>,
-    cos_of: &HashMap<usize, usize>,
-) -> Vec<(usize, Option<usize>, Option<usize>)> {
-    let nodes = p.nodes();
-    let mut has_trig = vec![false; nodes.len()];
-    for (i, node) in nodes.iter().enumerate() {
-        has_trig[i] = matches!(node.op, Op::Sin(_) | Op::Cos(_) | Op::Tan(_))
-            || node.op.args().any(|a| has_trig[a.index()]);
-    }
-    let mut group = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    for node in &nodes[prefix..] {
-        let (Op::Sin(a) | Op::Cos(a)) = node.op else {
-            continue;
-        };
-        let a = a.index();
-        if !has_trig[a] && seen.insert(a) {
-            group.push((a, sin_of.get(&a).copied(), cos_of.get(&a).copied()));
-        }
-    }
-    if group.len() < 2 {
-        group.clear();
-    }
-    group
-}
-
 /// Emits piece `k` of program `p`.
 pub(super) fn emit(b: &mut FunctionBuilder, p: &Program, plan: &Plan, k: usize, refs: &Refs) {
     let block = b.create_block();
@@ -280,7 +238,7 @@ pub(super) fn emit(b: &mut FunctionBuilder, p: &Program, plan: &Plan, k: usize, 
         if plan
             .group
             .iter()
-            .any(|&(_, s, c)| s == Some(i) || c == Some(i))
+            .any(|t| t.sin == Some(i) || t.cos == Some(i))
         {
             group_call(b, &mut e, refs);
             continue;
@@ -364,16 +322,16 @@ fn group_call(b: &mut FunctionBuilder, e: &mut Emitter, refs: &Refs) {
     let n = group.len();
     let bytes = u32::try_from(24 * n).expect("fewer than 2^27 angles");
     let slot = b.create_sized_stack_slot(StackSlotData::new(StackSlotKind::ExplicitSlot, bytes, 3));
-    for (j, &(a, _, _)) in group.iter().enumerate() {
-        let x = e.get(b, a);
+    for (j, t) in group.iter().enumerate() {
+        let x = e.get(b, t.arg.index());
         b.ins().stack_store(types::I64, x, slot, offset(j));
     }
     let args = b.ins().stack_addr(types::I64, slot, 0);
     let out = b.ins().stack_addr(types::I64, slot, offset(n));
     let count = b.ins().iconst(types::I64, n as i64);
     b.ins().call(refs.sin_cos_n, &[args, out, count]);
-    for (j, &(_, s, c)) in group.iter().enumerate() {
-        for (node, at) in [(s, n + j), (c, 2 * n + j)] {
+    for (j, t) in group.iter().enumerate() {
+        for (node, at) in [(t.sin, n + j), (t.cos, 2 * n + j)] {
             if let Some(node) = node {
                 let v = b.ins().stack_load(types::I64, types::F64, slot, offset(at));
                 e.define(b, node, v);

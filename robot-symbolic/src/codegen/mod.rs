@@ -39,6 +39,7 @@ pub mod rust;
 pub mod select;
 pub mod solve;
 pub mod tape;
+pub mod trig;
 
 pub use budget::{Budget, TooLarge};
 #[cfg(feature = "expand")]
@@ -46,6 +47,7 @@ pub use expand::{ItemInfo, expand_fallback, expand_model};
 pub use ir::{Builder, Id, Node, Op, OpCounts, Output, Program, Stage};
 pub use select::{Choice, ChooseError, Strategy, UnknownStrategy, choose, choose_within};
 pub use tape::Tape;
+pub use trig::TrigArg;
 
 use crate::derive::Equations;
 use crate::expr::Expr;

@@ -5,6 +5,7 @@
 //! order needs, so the generated code computes bit for bit what the [`super::Tape`] does.
 
 use super::ir::{Id, Op, Program};
+use super::trig::TrigArg;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::{HashMap, HashSet};
@@ -352,33 +353,33 @@ fn emit_with(
             None => stmts.extend(quote!(let mut #tmp = [0.0_f64; #len];)),
         }
     }
+    // Every angle whose argument needs no other trigonometry in one sin_cos_array, after
+    // the bound nodes its argument needs. Over lanes each sin_cos is already one vectorized
+    // evaluation (of the lanes).
     let group = if lanes.is_none() {
-        trig_group(p, &bound, &sin_of, &cos_of)
+        p.trig_group(0)
     } else {
-        // Over lanes each sin_cos is already one vectorized evaluation (of the lanes).
-        Group::default()
+        Vec::new()
     };
-    let steps = group
-        .before
+    let need = p.needed_by(&group);
+    let steps = bound
         .iter()
+        .filter(|&&i| need[i])
         .map(|&i| Some(i))
-        .chain((!group.args.is_empty()).then_some(None))
+        .chain((!group.is_empty()).then_some(None))
         .chain(bound.iter().map(|&i| Some(i)));
     for step in steps {
         let Some(i) = step else {
             // The group: every angle's sine and cosine in one sin_cos_array.
-            let args = group.args.iter().map(|&(a, _, _)| em.expr(a).0);
+            let args = group.iter().map(|t| em.expr(t.arg).0);
             let name = |k: Option<usize>| k.map_or(quote!(_), &read);
-            let (ss, cs): (Vec<_>, Vec<_>) = group
-                .args
-                .iter()
-                .map(|&(_, s, c)| (name(s), name(c)))
-                .unzip();
+            let (ss, cs): (Vec<_>, Vec<_>) =
+                group.iter().map(|t| (name(t.sin), name(t.cos))).unzip();
             let call = quote!(::robot_sim::trig::sin_cos_array([#(#args),*]));
             if array {
                 // Each slot from its lane of the arrays.
                 let mut sets = TokenStream::new();
-                for (k, &(_, s, c)) in group.args.iter().enumerate() {
+                for (k, &TrigArg { sin: s, cos: c, .. }) in group.iter().enumerate() {
                     let k = Literal::usize_unsuffixed(k);
                     for (node, part) in [(s, quote!(s)), (c, quote!(c))] {
                         if let Some(node) = node {
@@ -391,7 +392,7 @@ fn emit_with(
             } else {
                 stmts.extend(quote!(let ([#(#ss),*], [#(#cs),*]) = #call;));
             }
-            for &(_, s, c) in &group.args {
+            for &TrigArg { sin: s, cos: c, .. } in &group {
                 for k in [s, c].into_iter().flatten() {
                     done[k] = true;
                     em.names[k] = Some(read(k));
@@ -464,57 +465,4 @@ fn emit_with(
         uses_qd,
         uses_u,
     }
-}
-
-/// The sines and cosines computed together (see [`trig_group`]).
-#[derive(Default)]
-struct Group {
-    /// The bound nodes their arguments need, in program order: emitted first.
-    before: Vec<usize>,
-    /// Each argument with its sine and cosine nodes (either may be absent).
-    args: Vec<(Id, Option<usize>, Option<usize>)>,
-}
-
-/// The sines and cosines whose arguments need no other trigonometry (the joint angles and
-/// their sums, as a rule): one `sin_cos_array` computes them all at once, vectorized, ahead
-/// of the rest. None when there are fewer than two such arguments.
-fn trig_group(
-    p: &Program,
-    bound: &[usize],
-    sin_of: &HashMap<Id, usize>,
-    cos_of: &HashMap<Id, usize>,
-) -> Group {
-    let nodes = p.nodes();
-    let mut has_trig = vec![false; nodes.len()];
-    for (i, node) in nodes.iter().enumerate() {
-        has_trig[i] = matches!(node.op, Op::Sin(_) | Op::Cos(_) | Op::Tan(_))
-            || node.op.args().any(|a| has_trig[a.index()]);
-    }
-    let mut args: Vec<(Id, Option<usize>, Option<usize>)> = Vec::new();
-    let mut seen = HashSet::new();
-    for &i in bound {
-        let (Op::Sin(a) | Op::Cos(a)) = nodes[i].op else {
-            continue;
-        };
-        if !has_trig[a.index()] && seen.insert(a) {
-            args.push((a, sin_of.get(&a).copied(), cos_of.get(&a).copied()));
-        }
-    }
-    if args.len() < 2 {
-        return Group::default();
-    }
-    // Every node under the arguments (no trigonometry there, by the choice above).
-    let mut need = vec![false; nodes.len()];
-    for &(a, _, _) in &args {
-        need[a.index()] = true;
-    }
-    for i in (0..nodes.len()).rev() {
-        if need[i] {
-            for a in nodes[i].op.args() {
-                need[a.index()] = true;
-            }
-        }
-    }
-    let before = bound.iter().copied().filter(|&i| need[i]).collect();
-    Group { before, args }
 }
